@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.18)
+project(noctua VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: the tools are batch workhorses.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+# -DNOCTUA_SANITIZE=address,undefined builds everything (tools and tests) instrumented.
+set(NOCTUA_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
+if(NOCTUA_SANITIZE)
+  add_compile_options(-fsanitize=${NOCTUA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${NOCTUA_SANITIZE})
+endif()
+# nlohmann-json trips GCC 12 false positives (maybe-uninitialized).
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers -Wno-maybe-uninitialized)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(NoctuaDeps)
+include(NoctuaVersion)
+
+enable_testing()
+include(NoctuaTesting)
+
+# Library areas, bottom-up: a lower area never links a higher one.
+add_subdirectory(lib/core)
+add_subdirectory(lib/io)
+add_subdirectory(lib/stereo)
+add_subdirectory(lib/viz)
+add_subdirectory(lib/eval)
+add_subdirectory(lib/app)
+
+add_subdirectory(tools)
+add_subdirectory(tests)

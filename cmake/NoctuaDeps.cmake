@@ -1,0 +1,31 @@
+# Every dependency is a Debian package installed by scripts/install-deps.sh.
+# A missing one stops the configure step with the package to install.
+function(noctua_require found_var what package)
+  if(NOT ${found_var})
+    message(FATAL_ERROR "Noctua needs ${what}: install the Debian package '${package}' "
+                        "(or run scripts/install-deps.sh).")
+  endif()
+endfunction()
+
+find_package(OpenCV 4.5 QUIET COMPONENTS core imgproc imgcodecs calib3d features2d)
+noctua_require(OpenCV_FOUND "OpenCV >= 4.5" libopencv-dev)
+# pkg-config rather than OpenImageIO's CMake package: Debian's references the
+# command-line tools (openimageio-tools), which a library user does not need.
+find_package(PkgConfig QUIET)
+noctua_require(PkgConfig_FOUND "pkg-config" pkg-config)
+pkg_check_modules(OIIO QUIET IMPORTED_TARGET OpenImageIO)
+noctua_require(OIIO_FOUND "OpenImageIO" libopenimageio-dev)
+find_package(CLI11 QUIET CONFIG)
+noctua_require(CLI11_FOUND "CLI11" libcli11-dev)
+find_package(nlohmann_json 3.9 QUIET CONFIG)
+noctua_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+find_package(TBB QUIET CONFIG)
+noctua_require(TBB_FOUND "oneTBB" libtbb-dev)
+find_package(Eigen3 3.3 QUIET CONFIG)
+noctua_require(Eigen3_FOUND "Eigen3" libeigen3-dev)
+find_package(OpenSSL QUIET)
+noctua_require(OPENSSL_FOUND "OpenSSL libcrypto (sha256 of inputs)" libssl-dev)
+find_package(GTest QUIET CONFIG)
+noctua_require(GTest_FOUND "GoogleTest" libgtest-dev)
+find_package(benchmark QUIET CONFIG)
+noctua_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev)

@@ -1,0 +1,8 @@
+# Tool scaffolding shared by every executable: CLI, logging, progress, batches.
+add_library(noctua_app STATIC
+  batch.cpp
+  log.cpp
+  progress.cpp
+  provenance.cpp
+  tool.cpp)
+target_link_libraries(noctua_app PUBLIC noctua_io noctua_core CLI11::CLI11)

@@ -1,0 +1,39 @@
+#pragma once
+// Runs a tool's per-frame work over a sequence: --shard selection, the
+// overwrite/resume decision per frame, TBB-parallel execution in a --threads
+// arena, per-frame failure isolation, progress, JSON log events and a summary.
+//
+// A frame is complete when all its outputs exist and the sidecar of its first
+// output records the run's options hash; --resume skips complete frames and
+// redoes the others. Without --resume or --overwrite an existing output is a usage
+// error raised before any frame runs.
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "app/tool.hpp"
+
+namespace noctua::app {
+
+struct BatchSpec {
+  std::vector<std::string> ids;  // all frames of the sequence, in order
+  // Output files of frame i; the first one's sidecar carries the options hash.
+  std::function<std::vector<std::string>(size_t)> outputs;
+  // Does frame i: reads, computes, writes every output (atomically). Returns a
+  // small JSON summary of the frame (stats) for the log. Throws on failure.
+  std::function<nlohmann::json(size_t)> process;
+  std::string options_hash;
+};
+
+struct BatchResult {
+  nlohmann::json summary;  // {"frames", "selected", "done", "skipped", "failed": [{id, error}], "seconds"}
+  ExitCode code = ExitCode::kOk;
+};
+
+BatchResult run_batch(Tool& tool, const BatchSpec& spec);
+
+// True when `output` exists and its sidecar's provenance.options_hash == hash.
+bool output_is_current(const std::string& output, const std::string& hash);
+
+}  // namespace noctua::app

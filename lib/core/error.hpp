@@ -1,0 +1,39 @@
+#pragma once
+// One error type for the whole toolkit. Its message always names the stage and,
+// where they apply, the file, the key and the offending value, so that a user sees
+// one line that says what to fix. Tools map Error::code() to the process exit code.
+#include <stdexcept>
+#include <string>
+
+namespace noctua {
+
+// Documented process exit codes (README "Exit codes").
+enum class ExitCode : int {
+  kOk = 0,
+  kRuntime = 1,       // I/O failure, corrupt file, algorithm failure
+  kUsage = 2,         // bad command line, bad config, invalid option value
+  kSomeFramesFailed = 3,
+};
+
+class Error : public std::runtime_error {
+ public:
+  Error(ExitCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  ExitCode code() const { return code_; }
+
+ private:
+  ExitCode code_;
+};
+
+// Builders that keep message shapes uniform:
+//   "<stage>: <file>: <key> = <value>: <what>"  (empty parts are left out)
+std::string format_message(const std::string& stage, const std::string& file,
+                           const std::string& key, const std::string& value,
+                           const std::string& what);
+
+[[noreturn]] void throw_usage(const std::string& stage, const std::string& file,
+                              const std::string& key, const std::string& value,
+                              const std::string& what);
+[[noreturn]] void throw_runtime(const std::string& stage, const std::string& file,
+                                const std::string& what);
+
+}  // namespace noctua

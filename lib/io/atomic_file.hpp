@@ -1,0 +1,27 @@
+#pragma once
+// Atomic output: every file is written to a temporary sibling and renamed into
+// place, so a killed run leaves either the old file, the complete new one, or a
+// stray ".noctua-tmp-*" file that the next run ignores — never a truncated output.
+#include <string>
+
+namespace noctua::io {
+
+// A temporary path in the same directory as `path` (rename is atomic only within one
+// file system) that keeps the extension, because image writers pick the format by it.
+std::string temp_sibling(const std::string& path);
+
+// Renames tmp onto path; on failure removes tmp and throws a runtime Error.
+void commit_temp(const std::string& tmp, const std::string& path);
+
+// Writes text atomically; creates parent directories.
+void write_text_atomic(const std::string& path, const std::string& text);
+
+// Creates the parent directories of path (no-op when they exist).
+void make_parent_dirs(const std::string& path);
+
+// Whole file as a string; throws a runtime Error naming the file.
+std::string read_text_file(const std::string& path);
+
+bool file_exists(const std::string& path);
+
+}  // namespace noctua::io

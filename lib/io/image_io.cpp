@@ -1,0 +1,96 @@
+#include "io/image_io.hpp"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+
+namespace noctua::io {
+namespace {
+
+int depth_for(OIIO::TypeDesc t) {
+  if (t == OIIO::TypeDesc::UINT8) return CV_8U;
+  if (t == OIIO::TypeDesc::UINT16) return CV_16U;
+  return CV_32F;  // half, float, double, and the rare signed/32-bit integer files
+}
+
+OIIO::TypeDesc type_for(int depth) {
+  switch (depth) {
+    case CV_8U: return OIIO::TypeDesc::UINT8;
+    case CV_16U: return OIIO::TypeDesc::UINT16;
+    case CV_32F: return OIIO::TypeDesc::FLOAT;
+  }
+  return OIIO::TypeDesc::UNKNOWN;
+}
+
+std::string lower_ext(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  return e;
+}
+
+std::string one_line(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path) {
+  if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw_runtime("", path, "cannot read image: " + one_line(OIIO::geterror()));
+  return in;
+}
+
+}  // namespace
+
+ImageInfo probe_image(const std::string& path) {
+  auto in = open_input(path);
+  const OIIO::ImageSpec& s = in->spec();
+  return {s.width, s.height, s.nchannels, depth_for(s.format), in->format_name()};
+}
+
+cv::Mat read_image(const std::string& path) {
+  auto in = open_input(path);
+  const OIIO::ImageSpec& s = in->spec();
+  if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.nchannels > 4)
+    throw_runtime("", path, "cannot read image: unsupported size or channel count");
+  int depth = depth_for(s.format);
+  cv::Mat img(s.height, s.width, CV_MAKETYPE(depth, s.nchannels));
+  if (!in->read_image(0, 0, 0, s.nchannels, type_for(depth), img.data))
+    throw_runtime("", path, "cannot read image: " + one_line(in->geterror()));
+  // A truncated PNG can decode "successfully" with an error message left behind.
+  std::string pending = in->geterror();
+  if (!pending.empty()) throw_runtime("", path, "cannot read image: " + one_line(pending));
+  in->close();
+  return img;
+}
+
+void write_image(const std::string& path, const cv::Mat& image) {
+  if (image.empty()) throw_runtime("", path, "cannot write an empty image");
+  OIIO::TypeDesc t = type_for(image.depth());
+  if (t == OIIO::TypeDesc::UNKNOWN) throw_runtime("", path, "unsupported pixel depth");
+  std::string ext = lower_ext(path);
+  if ((ext == ".png" || ext == ".jpg" || ext == ".jpeg") && image.depth() == CV_32F)
+    throw_runtime("", path, "float images need EXR, PFM or TIFF");
+  make_parent_dirs(path);
+  std::string tmp = temp_sibling(path);
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw_runtime("", path, "cannot write image: " + one_line(OIIO::geterror()));
+  OIIO::ImageSpec spec(image.cols, image.rows, image.channels(), t);
+  if (ext == ".exr") spec.attribute("compression", "zip");
+  cv::Mat contiguous = image.isContinuous() ? image : image.clone();
+  bool ok = out->open(tmp, spec) && out->write_image(t, contiguous.data) && out->close();
+  if (!ok) {
+    std::string why = one_line(out->geterror());
+    std::remove(tmp.c_str());
+    throw_runtime("", path, "cannot write image: " + why);
+  }
+  commit_temp(tmp, path);
+}
+
+}  // namespace noctua::io

@@ -1,0 +1,28 @@
+#pragma once
+// Image files through OpenImageIO: PNG (8/16-bit), TIFF, PGM/PPM, JPEG, EXR
+// (half/float), PFM. Pixel depth is preserved: 8-bit -> CV_8U, 16-bit -> CV_16U
+// (14-bit thermal data stays 16-bit), half/float/double -> CV_32F. Colour images
+// are returned in the file's channel order (RGB, not OpenCV's BGR).
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace noctua::io {
+
+struct ImageInfo {
+  int width = 0, height = 0, channels = 0;
+  int depth = 0;  // OpenCV depth the file reads as (CV_8U, CV_16U, CV_32F)
+  std::string format;  // OIIO format name: "png", "openexr", ...
+};
+
+// Header only. Throws a runtime Error "<path>: cannot read image: <reason>".
+ImageInfo probe_image(const std::string& path);
+
+// Whole image. Missing, truncated or corrupt files throw a runtime Error naming the path.
+cv::Mat read_image(const std::string& path);
+
+// Writes atomically (temp + rename), creating parent directories. Format from the
+// extension; EXR is written as full 32-bit float, zip-compressed (lossless).
+// An unsupported depth for the format (e.g. float into PNG) throws.
+void write_image(const std::string& path, const cv::Mat& image);
+
+}  // namespace noctua::io

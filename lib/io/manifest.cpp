@@ -1,0 +1,130 @@
+#include "io/manifest.hpp"
+
+#include <glob.h>
+
+#include <filesystem>
+#include <set>
+
+#include "core/error.hpp"
+#include "io/json_file.hpp"
+
+namespace noctua::io {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void check_frame_id(const std::string& id, const std::string& source) {
+  bool bad = id.empty() || id[0] == '/' || id.find("..") != std::string::npos ||
+             id.find('\\') != std::string::npos;
+  if (bad) throw_usage("", source, "id", id, "frame ids must be non-empty relative names without '..'");
+}
+
+namespace {
+
+std::string resolve(const fs::path& base, const std::string& p) {
+  if (p.empty() || fs::path(p).is_absolute()) return p;
+  return (base / p).lexically_normal().string();
+}
+
+std::vector<std::string> glob_sorted(const std::string& pattern, const std::string& key) {
+  glob_t g{};
+  int rc = ::glob(pattern.c_str(), 0, nullptr, &g);
+  std::vector<std::string> out;
+  if (rc == 0)
+    for (size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+  globfree(&g);
+  if (out.empty()) throw_usage("", "", key, pattern, "matches no file");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+Sequence read_manifest(const std::string& path) {
+  json m = read_json_file(path);
+  if (!m.is_object()) throw_usage("", path, "", "", "a manifest must be a JSON object");
+  const char* list_key = m.contains("frames") ? "frames" : "pairs";
+  if (!m.contains(list_key) || !m[list_key].is_array())
+    throw_usage("", path, "frames", "missing", "a manifest needs a \"frames\" (or \"pairs\") array");
+  fs::path base = fs::path(path).parent_path();
+  Sequence seq;
+  seq.source = path;
+  seq.rig = m.value("rig", json());
+  std::set<std::string> seen;
+  const json& list = m[list_key];
+  for (size_t i = 0; i < list.size(); ++i) {
+    const json& f = list[i];
+    std::string where = std::string(list_key) + "[" + std::to_string(i) + "]";
+    auto str = [&](const char* key, bool required) -> std::string {
+      if (!f.contains(key)) {
+        if (required) throw_usage("", path, where + "." + key, "missing", "required");
+        return "";
+      }
+      if (!f[key].is_string()) throw_usage("", path, where + "." + key, f[key].dump(), "expected a string");
+      return f[key].get<std::string>();
+    };
+    if (!f.is_object()) throw_usage("", path, where, f.dump(), "expected an object");
+    Frame fr;
+    fr.id = str("id", true);
+    check_frame_id(fr.id, path);
+    if (!seen.insert(fr.id).second) throw_usage("", path, where + ".id", fr.id, "duplicate frame id");
+    fr.left = resolve(base, str("left", true));
+    fr.right = resolve(base, str("right", true));
+    fr.gt = resolve(base, str("gt", false));
+    fr.gt_right = resolve(base, str("gt_right", false));
+    fr.gt_encoding = f.value("gt_encoding", json());
+    if (f.contains("masks")) {
+      if (!f["masks"].is_object()) throw_usage("", path, where + ".masks", f["masks"].dump(), "expected an object");
+      for (auto& [name, p] : f["masks"].items()) {
+        if (!p.is_string()) throw_usage("", path, where + ".masks." + name, p.dump(), "expected a path");
+        fr.masks[name] = resolve(base, p.get<std::string>());
+      }
+    }
+    if (f.contains("max_disparity")) {
+      if (!f["max_disparity"].is_number_integer() || f["max_disparity"].get<int>() <= 0)
+        throw_usage("", path, where + ".max_disparity", f["max_disparity"].dump(), "expected a positive integer");
+      fr.max_disparity = f["max_disparity"].get<int>();
+    }
+    if (f.contains("t")) {
+      if (!f["t"].is_number()) throw_usage("", path, where + ".t", f["t"].dump(), "expected seconds");
+      fr.t = f["t"].get<double>();
+    }
+    fr.pose = f.value("pose", json());
+    seq.frames.push_back(std::move(fr));
+  }
+  if (seq.frames.empty()) throw_usage("", path, list_key, "[]", "the manifest lists no frames");
+  return seq;
+}
+
+Sequence sequence_from_globs(const std::string& left_glob, const std::string& right_glob) {
+  auto lefts = glob_sorted(left_glob, "left");
+  auto rights = glob_sorted(right_glob, "right");
+  if (lefts.size() != rights.size())
+    throw_usage("", "", "right", right_glob,
+                "matches " + std::to_string(rights.size()) + " files but left matches " +
+                    std::to_string(lefts.size()));
+  Sequence seq;
+  seq.source = left_glob + " | " + right_glob;
+  std::set<std::string> seen;
+  for (size_t i = 0; i < lefts.size(); ++i) {
+    Frame f;
+    f.id = fs::path(lefts[i]).stem().string();
+    if (!seen.insert(f.id).second) throw_usage("", lefts[i], "id", f.id, "two left files share this stem");
+    f.left = lefts[i];
+    f.right = rights[i];
+    seq.frames.push_back(std::move(f));
+  }
+  return seq;
+}
+
+Sequence single_pair(const std::string& left, const std::string& right) {
+  Sequence seq;
+  seq.source = left;
+  Frame f;
+  f.id = fs::path(left).stem().string();
+  f.left = left;
+  f.right = right;
+  seq.frames.push_back(std::move(f));
+  return seq;
+}
+
+}  // namespace noctua::io

@@ -1,0 +1,44 @@
+#pragma once
+// Sequences of stereo frames. A tool takes one pair, two globs, or a manifest:
+//   {"version": 1, "frames": [{"id", "t"?, "left", "right", "pose"?, ...}], "rig"?}
+// The ground-truth manifest of ../shared/datasets ({"pairs": [{"id", "left",
+// "right", "gt", "gt_encoding", "max_disparity", "masks"?, ...}]}) reads the same
+// way. Relative paths are relative to the manifest's directory; ids are stable
+// strings ("000042", "middlebury/tsukuba") that name every stage's outputs.
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace noctua::io {
+
+struct Frame {
+  std::string id;
+  std::string left, right;          // absolute or cwd-relative after loading
+  std::string gt, gt_right;         // optional ground truth disparity ("" = none)
+  nlohmann::json gt_encoding;       // null when absent
+  std::map<std::string, std::string> masks;  // region name -> mask image
+  std::optional<int> max_disparity;
+  std::optional<double> t;          // seconds
+  nlohmann::json pose;              // world_from_rig {translation, rotation_xyzw} or null
+};
+
+struct Sequence {
+  std::string source;  // where it came from, for messages and provenance
+  std::vector<Frame> frames;
+  nlohmann::json rig;  // null when absent
+};
+
+// Throws a usage Error naming the manifest, the frame index and key on bad content
+// (missing keys, duplicate or unsafe ids).
+Sequence read_manifest(const std::string& path);
+// Sorted matches of both globs; counts must agree; ids are the left file stems.
+Sequence sequence_from_globs(const std::string& left_glob, const std::string& right_glob);
+// One pair; id is the left file's stem.
+Sequence single_pair(const std::string& left, const std::string& right);
+
+// An id usable as a relative output path: non-empty, no "..", not absolute.
+void check_frame_id(const std::string& id, const std::string& source);
+
+}  // namespace noctua::io

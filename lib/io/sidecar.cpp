@@ -1,0 +1,65 @@
+#include "io/sidecar.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/json_file.hpp"
+
+namespace noctua::io {
+using nlohmann::json;
+
+std::string sidecar_path(const std::string& file) { return file + ".json"; }
+
+std::optional<json> read_sidecar(const std::string& file) {
+  std::string p = sidecar_path(file);
+  if (!file_exists(p)) return std::nullopt;
+  json j = read_json_file(p);
+  if (!j.is_object()) throw_usage("", p, "", "", "a sidecar must be a JSON object");
+  return j;
+}
+
+void write_sidecar(const std::string& file, json sidecar) {
+  sidecar["schema"] = kSidecarSchema;
+  write_json_atomic(sidecar_path(file), sidecar);
+}
+
+json CameraModel::to_json() const {
+  return {{"width", width}, {"height", height}, {"fx", fx},       {"fy", fy},
+          {"cx", cx},       {"cy", cy},         {"baseline_m", baseline_m},
+          {"doffs", doffs}, {"level", level}};
+}
+
+CameraModel CameraModel::from_json(const json& j, const std::string& source) {
+  if (!j.is_object()) throw_usage("", source, "camera", j.dump(), "expected an object");
+  auto number = [&](const char* key, bool required) -> double {
+    if (!j.contains(key)) {
+      if (required) throw_usage("", source, std::string("camera.") + key, "missing", "required");
+      return 0.0;
+    }
+    const json& v = j[key];
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw_usage("", source, std::string("camera.") + key, v.dump(), "expected a finite number");
+    return v.get<double>();
+  };
+  auto positive = [&](const char* key, const char* why) {
+    double v = number(key, true);
+    if (!(v > 0)) throw_usage("", source, std::string("camera.") + key, json(v).dump(), why);
+    return v;
+  };
+  CameraModel c;
+  c.width = static_cast<int>(positive("width", "must be > 0"));
+  c.height = static_cast<int>(positive("height", "must be > 0"));
+  c.fx = positive("fx", "must be > 0 (focal length in pixels)");
+  c.fy = positive("fy", "must be > 0 (focal length in pixels)");
+  c.cx = number("cx", true);
+  c.cy = number("cy", true);
+  c.baseline_m = positive("baseline_m", "must be > 0 (a zero baseline gives no range)");
+  c.doffs = number("doffs", false);
+  c.level = static_cast<int>(number("level", false));
+  if (c.level < 0 || c.level > 8)
+    throw_usage("", source, "camera.level", std::to_string(c.level), "must be in [0, 8]");
+  return c;
+}
+
+}  // namespace noctua::io

@@ -1,0 +1,35 @@
+#pragma once
+// JSON sidecars: every output file F has F.json beside it with the blocks of
+// DESIGN.md — provenance, camera, encoding, stats, timings. Downstream tools read
+// the camera model from here instead of asking for it again.
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+namespace noctua::io {
+
+inline constexpr int kSidecarSchema = 1;
+
+std::string sidecar_path(const std::string& file);  // file + ".json"
+
+// The sidecar of `file` if it exists; malformed JSON throws a usage Error naming it.
+std::optional<nlohmann::json> read_sidecar(const std::string& file);
+// Atomic; adds "schema": kSidecarSchema.
+void write_sidecar(const std::string& file, nlohmann::json sidecar);
+
+// Pinhole model of a rectified image at a pyramid level (values are for this image).
+struct CameraModel {
+  int width = 0, height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  double baseline_m = 0;  // metres, > 0
+  double doffs = 0;       // cx_right - cx_left, pixels (0 after standard rectification)
+  int level = 0;          // pyramid level: values are L0 values / 2^level
+
+  nlohmann::json to_json() const;
+  // Validates every field (finite, fx, fy > 0, baseline_m > 0, size > 0, level >= 0);
+  // throws a usage Error "<source>: camera.<key> = <value>: <why>".
+  static CameraModel from_json(const nlohmann::json& j, const std::string& source);
+  double depth_from_disparity(double d) const { return fx * baseline_m / (d + doffs); }
+};
+
+}  // namespace noctua::io

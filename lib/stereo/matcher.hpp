@@ -1,0 +1,43 @@
+#pragma once
+// Stereo matchers behind one interface and an explicit registry (no static
+// self-registration, which static linking drops). Each entry declares its own
+// options under its prefix ("sgbm.", "bm.") and builds a matcher from them.
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/option_set.hpp"
+
+namespace noctua::stereo {
+
+// Disparities searched, in pixels of the input images: d in [min, max].
+struct DisparityRange {
+  int min = 0;
+  int max = 64;
+};
+
+class Matcher {
+ public:
+  virtual ~Matcher() = default;
+  // left, right: rectified, same size, one channel, CV_8U (CV_16U where the matcher
+  // says so). Returns the left-view disparity, CV_32FC1, NaN where there is none.
+  virtual cv::Mat match(const cv::Mat& left, const cv::Mat& right,
+                        const DisparityRange& range) const = 0;
+};
+
+struct MatcherInfo {
+  std::string name;         // --matcher NAME
+  std::string description;  // one line for --list-matchers
+  std::string prefix;       // option prefix, e.g. "sgbm."
+  bool accepts_16bit = false;
+  void (*declare)(OptionSet& options);
+  // Validates its options (usage Error listing every violation) and builds the matcher.
+  std::unique_ptr<Matcher> (*create)(const OptionSet& options);
+};
+
+const std::vector<MatcherInfo>& matcher_registry();
+const MatcherInfo* find_matcher(const std::string& name);
+std::vector<std::string> matcher_names();
+
+}  // namespace noctua::stereo
