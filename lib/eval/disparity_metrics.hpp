@@ -20,6 +20,7 @@
 // mismatch, empty evaluated set, bad options) throws noctua::Error with
 // ExitCode::kUsage; nothing asserts or aborts on user data.
 #include <cstdint>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -28,10 +29,17 @@
 
 namespace noctua::eval {
 
+// Default Middlebury thresholds, pixels.
+inline constexpr double kDefaultBadThresholds[] = {0.5, 1.0, 2.0, 4.0};
+
 struct MetricsOptions {
-  // Middlebury bad-pixel thresholds, in pixels. Each must be finite and > 0, and
-  // no two may format to the same JSON key (see threshold_key()). May be empty.
-  std::vector<double> bad_thresholds{0.5, 1.0, 2.0, 4.0};
+  // Middlebury bad-pixel thresholds, in pixels; default {0.5, 1, 2, 4}. Each must
+  // be finite and > 0, and no two may format to the same JSON key (see
+  // threshold_key()). May be empty.
+  // (Built from an array rather than a braced list: GCC 12 at -O3 emits a false
+  // -Wdangling-pointer for a braced-list default member.)
+  std::vector<double> bad_thresholds{std::begin(kDefaultBadThresholds),
+                                     std::end(kDefaultBadThresholds)};
   // KITTI D1 absolute threshold, in pixels (devkit ABS_THRESH). Finite, >= 0.
   double kitti_abs = 3.0;
   // KITTI D1 relative threshold, as a fraction of |gt| (devkit REL_THRESH, 5%).

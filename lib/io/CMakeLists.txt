@@ -5,4 +5,4 @@ add_library(noctua_io STATIC
   json_file.cpp
   manifest.cpp
   sidecar.cpp)
-target_link_libraries(noctua_io PUBLIC noctua_core ${OpenCV_LIBS} PRIVATE PkgConfig::OIIO)
+target_link_libraries(noctua_io PUBLIC noctua_core ${OpenCV_LIBS} PRIVATE PkgConfig::OIIO opencv_imgcodecs)

@@ -1,6 +1,7 @@
 #include "io/image_io.hpp"
 
 #include <OpenImageIO/imageio.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -68,6 +69,18 @@ cv::Mat read_image(const std::string& path) {
   if (!pending.empty()) throw_runtime("", path, "cannot read image: " + one_line(pending));
   in->close();
   return img;
+}
+
+cv::Mat read_gray_like_decoder(const std::string& path) {
+  if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
+  cv::Mat g;
+  try {
+    g = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception& e) {
+    throw_runtime("", path, "cannot read image: " + one_line(e.err));
+  }
+  if (g.empty()) throw_runtime("", path, "cannot read image: the decoder failed");
+  return g;
 }
 
 void write_image(const std::string& path, const cv::Mat& image) {

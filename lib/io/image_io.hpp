@@ -20,6 +20,13 @@ ImageInfo probe_image(const std::string& path);
 // Whole image. Missing, truncated or corrupt files throw a runtime Error naming the path.
 cv::Mat read_image(const std::string& path);
 
+// 8-bit grey as the file's own decoder produces it (what cv::imread with
+// IMREAD_GRAYSCALE returns: libpng's gamma-aware rgb_to_gray for PNG, the decoded
+// luma plane for JPEG). Differs from luma computed on the decoded RGB by about one
+// grey level on most pixels — enough to move stereo scores by tenths of a percent,
+// so it exists to reproduce numbers measured with OpenCV-based pipelines.
+cv::Mat read_gray_like_decoder(const std::string& path);
+
 // Writes atomically (temp + rename), creating parent directories. Format from the
 // extension; EXR is written as full 32-bit float, zip-compressed (lossless).
 // An unsupported depth for the format (e.g. float into PNG) throws.

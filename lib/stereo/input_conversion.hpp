@@ -11,10 +11,14 @@
 namespace noctua::stereo {
 
 struct InputConversion {
-  // shift:      v >> (bits - 8), saturated (bits = significant bits of the sensor)
+  // shift:      v / 2^(bits - 8), rounded and saturated (bits = significant bits of the sensor)
   // range:      (v - low) / (high - low) * 255, saturated — fixed, same for every frame
   // minmax:     per frame: image min -> 0, max -> 255 (left and right each)
   // percentile: per frame: percentile_low -> 0, percentile_high -> 255
+  // luma:    Rec.601 luma of the decoded RGB (cv::cvtColor)
+  // decoder: the file decoder's own grey conversion, as cv::imread(IMREAD_GRAYSCALE)
+  //          (reproduces OpenCV-based baselines; only 8-bit colour files differ)
+  std::string gray = "luma";
   std::string to8bit = "shift";
   int bits = 16;
   double low = 0, high = 65535;
@@ -22,6 +26,7 @@ struct InputConversion {
 
   template <class V>
   void visit(V& v) {
+    v("gray", gray, Meta("Colour to grey conversion").one_of({"luma", "decoder"}));
     v("to8bit", to8bit, Meta("16-bit to 8-bit mapping for 8-bit matchers").one_of({"shift", "range", "minmax", "percentile"}));
     v("bits", bits, Meta("Significant bits of 16-bit input (shift mapping; 14 for most LWIR cores)").in("bit").range(8, 16));
     v("low", low, Meta("Intensity mapped to 0 (range mapping)").in("DN").range(0, 65535));

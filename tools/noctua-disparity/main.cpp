@@ -100,7 +100,11 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const stereo::Matc
   if (auto side = io::read_sidecar(f.left); side && side->contains("camera"))
     camera = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(f.left)).to_json();
   auto conv = load_options<stereo::InputConversion>(o, "input.");
-  cv::Mat gl = stereo::to_gray(left, f.left), gr = stereo::to_gray(right, f.right);
+  auto gray = [&](const cv::Mat& img, const std::string& path) {
+    bool decoder = conv.gray == "decoder" && img.channels() > 1 && img.depth() == CV_8U;
+    return decoder ? io::read_gray_like_decoder(path) : stereo::to_gray(img, path);
+  };
+  cv::Mat gl = gray(left, f.left), gr = gray(right, f.right);
   if (!info.accepts_16bit) gl = stereo::to_8bit(gl, conv), gr = stereo::to_8bit(gr, conv);
   stereo::DisparityRange range{o.get_int("min_disparity"), o.get_int("max_disparity")};
   if (o.get_string("range_source") == "manifest" && f.max_disparity) range.max = *f.max_disparity;

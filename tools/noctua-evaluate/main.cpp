@@ -1,1 +1,252 @@
-int main(){}
+// noctua-evaluate: score disparities against ground truth (Middlebury and KITTI
+// metrics), per frame and aggregated, with error maps and baseline regression.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <opencv2/imgproc.hpp>
+
+#include "app/log.hpp"
+#include "app/tool.hpp"
+#include "core/parallel.hpp"
+#include "core/version.hpp"
+#include "eval/disparity_metrics.hpp"
+#include "eval/error_map.hpp"
+#include "eval/regression.hpp"
+#include "io/atomic_file.hpp"
+#include "io/disparity_codec.hpp"
+#include "io/image_io.hpp"
+#include "io/json_file.hpp"
+#include "io/manifest.hpp"
+#include "io/sidecar.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace noctua;
+
+namespace {
+
+void declare(app::Tool& tool) {
+  tool.io_option("estimate", "Estimated disparity (encoding from its sidecar)");
+  tool.io_option("gt", "Ground-truth disparity");
+  tool.io_option("mask", "Evaluation mask image (pixels equal to mask_value are scored)");
+  tool.io_option("manifest", "Ground-truth manifest (e.g. ../shared/datasets/manifest.json)");
+  tool.io_option("estimates", "Directory of estimates named <id>.exr|.pfm|.png (with --manifest)");
+  tool.io_option("output", "Write the JSON report here instead of stdout");
+  tool.io_option("error-maps", "Directory for one error-map PNG per frame");
+  tool.io_option("baseline", "Baseline report JSON: exit 1 when a metric is worse beyond its tolerance");
+  tool.positionals({"estimate", "gt"}, "ESTIMATE GT");
+  auto opt = [&](OptionSpec s) { tool.options().declare(std::move(s)); };
+  opt({"gt_encoding", OptionType::kString, "", "",
+       "Ground-truth encoding: float, kitti16 or png:DIVISOR (default: its sidecar, the manifest, or float files)"});
+  opt({"mask_value", OptionType::kInt, 255, "", "Mask value that marks evaluated pixels (Middlebury masks: 255)", 0.0, 65535.0});
+  opt({"region", OptionType::kString, "nonocc", "",
+       "Manifest mask scored for the aggregate (frames without it use GT > 0)", std::nullopt, std::nullopt,
+       {"nonocc", "all", "disc"}});
+  opt({"bad_threshold", OptionType::kDouble, 2.0, "px", "Error shown as bad in error maps", 0.0, 1000.0});
+  opt({"tolerance", OptionType::kString, "", "",
+       "Comma-separated METRIC=VALUE regression tolerances (default: every shared metric, 0)"});
+  tool.validator([](const OptionSet& o) {
+    std::vector<std::string> v;
+    bool pair = !o.get_string("estimate").empty() || !o.get_string("gt").empty();
+    bool manifest = !o.get_string("manifest").empty();
+    if (pair == manifest) v.push_back("give either ESTIMATE GT or --manifest with --estimates");
+    if (pair && (o.get_string("estimate").empty() || o.get_string("gt").empty()))
+      v.push_back("ESTIMATE and GT go together");
+    if (manifest && o.get_string("estimates").empty()) v.push_back("estimates = \"\": --manifest needs --estimates DIR");
+    if (!o.get_string("tolerance").empty() && o.get_string("baseline").empty())
+      v.push_back("tolerance = " + o.get_string("tolerance") + ": needs --baseline");
+    if (!o.get_string("gt_encoding").empty()) io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding");
+    return v;
+  });
+  tool.epilog(
+      "\nExamples:\n"
+      "  noctua-evaluate disp/aloe.exr aloeGT.png --gt_encoding png:1 --error-maps err/\n"
+      "  noctua-evaluate --manifest ../shared/datasets/manifest.json --estimates disp/ --output report.json\n"
+      "  noctua-evaluate --manifest m.json --estimates disp/ --baseline tests/baselines/sgbm.json "
+      "--tolerance totbad_2.0=0.1\n");
+}
+
+struct Item {
+  io::Frame frame;
+  std::string estimate;
+  std::string family;
+};
+
+struct Scored {
+  json entry;  // {"id", "family", "estimate", "gt", "region", "metrics", "regions"}
+  eval::FrameMetrics primary;
+  bool ok = false;
+  std::string error;
+};
+
+cv::Mat read_mask(const std::string& path, int value, const cv::Size& size) {
+  cv::Mat m = io::read_image(path);
+  if (m.channels() != 1) throw_usage("", path, "", "", "a mask must have one channel");
+  if (m.size() != size)
+    throw_usage("", path, "", "", "mask size " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                                      " differs from the ground truth");
+  cv::Mat m32;
+  m.convertTo(m32, CV_32F);
+  cv::Mat out = m32 == static_cast<float>(value);
+  return out;
+}
+
+std::string find_estimate(const std::string& dir, const std::string& id) {
+  for (const char* ext : {".exr", ".pfm", ".png", ".tif"}) {
+    std::string p = (fs::path(dir) / (id + ext)).string();
+    if (io::file_exists(p)) return p;
+  }
+  throw_runtime("", (fs::path(dir) / id).string() + ".exr", "no estimate for frame " + id);
+}
+
+Scored score(const Item& it, const OptionSet& o) {
+  Scored s;
+  const io::Frame& f = it.frame;
+  std::optional<io::DisparityEncoding> gt_enc;
+  if (!o.get_string("gt_encoding").empty())
+    gt_enc = io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding");
+  else if (!f.gt_encoding.is_null())
+    gt_enc = io::DisparityEncoding::from_json(f.gt_encoding, f.gt);
+  cv::Mat gt = io::read_disparity(f.gt, gt_enc);
+  cv::Mat est = io::read_disparity(it.estimate);
+  if (est.size() != gt.size())
+    throw_usage("", it.estimate, "", "",
+                "size " + std::to_string(est.cols) + "x" + std::to_string(est.rows) + " differs from ground truth " +
+                    f.gt + " (" + std::to_string(gt.cols) + "x" + std::to_string(gt.rows) + ")");
+  eval::MetricsOptions mo;
+  std::string region = o.get_string("region");
+  int mask_value = o.get_int("mask_value");
+  cv::Mat primary_mask;
+  std::string used = "gt>0";
+  s.entry = {{"id", f.id}, {"family", it.family}, {"estimate", it.estimate}, {"gt", f.gt}};
+  json regions = json::object();
+  for (const auto& [name, path] : f.masks) {
+    cv::Mat mask = read_mask(path, mask_value, gt.size());
+    regions[name] = eval::compute_metrics(est, gt, mask, mo);
+    if (name == region) primary_mask = mask, used = name;
+  }
+  s.primary = eval::compute_metrics(est, gt, primary_mask, mo);
+  s.entry["region"] = used;
+  s.entry["metrics"] = s.primary;
+  if (!regions.empty()) s.entry["regions"] = regions;
+  if (!o.get_string("error-maps").empty()) {
+    std::string out = (fs::path(o.get_string("error-maps")) / (f.id + ".png")).string();
+    cv::Mat map = eval::render_error_map(est, gt, primary_mask, o.get_double("bad_threshold"));
+    cv::cvtColor(map, map, cv::COLOR_BGR2RGB);
+    io::write_image(out, map);
+    io::write_sidecar(out, {{"kind", "error_map"}, {"frame", f.id}, {"estimate", it.estimate}, {"gt", f.gt},
+                            {"region", used}, {"bad_threshold_px", o.get_double("bad_threshold")}});
+  }
+  s.ok = true;
+  return s;
+}
+
+void print_table(const std::vector<Scored>& rows, const json& agg) {
+  auto num = [](const json& m, const char* k) {
+    return m.contains(k) && m[k].is_number() ? m[k].get<double>() : std::nan("");
+  };
+  std::fprintf(stderr, "%-32s %8s %8s %8s %8s %8s %8s %8s\n", "frame", "bad-1", "bad-2", "invalid", "totbad-2",
+               "avgerr", "D1-all", "density");
+  auto line = [&](const std::string& id, const json& m) {
+    std::fprintf(stderr, "%-32s %8.2f %8.2f %8.2f %8.2f %8.3f %8.2f %8.2f\n", id.c_str(), num(m, "bad_1.0"),
+                 num(m, "bad_2.0"), num(m, "invalid"), num(m, "totbad_2.0"), num(m, "avgerr"), num(m, "d1_all"),
+                 num(m, "density"));
+  };
+  for (const auto& r : rows)
+    if (r.ok) line(r.entry["id"].get<std::string>(), r.entry["metrics"]);
+  line("mean (" + std::to_string(agg.value("n_frames", 0)) + " frames)", agg);
+}
+
+int run(int argc, char** argv) {
+  app::Tool tool("noctua-evaluate", "Score disparity maps against ground truth");
+  declare(tool);
+  if (auto code = tool.parse(argc, argv)) return *code;
+  const OptionSet& o = tool.options();
+
+  std::vector<Item> items;
+  if (!o.get_string("manifest").empty()) {
+    json raw = io::read_json_file(o.get_string("manifest"));
+    io::Sequence seq = io::read_manifest(o.get_string("manifest"));
+    const json& list = raw.contains("frames") ? raw["frames"] : raw["pairs"];
+    for (size_t i = 0; i < seq.frames.size(); ++i) {
+      if (seq.frames[i].gt.empty())
+        throw_usage("noctua-evaluate", o.get_string("manifest"), "gt", seq.frames[i].id, "frame has no ground truth");
+      items.push_back({seq.frames[i], "", list[i].value("family", std::string())});
+    }
+  } else {
+    io::Frame f;
+    f.id = fs::path(o.get_string("estimate")).stem().string();
+    f.gt = o.get_string("gt");
+    if (!o.get_string("mask").empty()) f.masks[o.get_string("region")] = o.get_string("mask");
+    items.push_back({f, o.get_string("estimate"), ""});
+  }
+  app::Shard shard = tool.shard();
+  std::vector<size_t> selected;
+  for (size_t i = 0; i < items.size(); ++i)
+    if (shard.selects(i)) selected.push_back(i);
+
+  std::vector<Scored> rows(selected.size());
+  run_with_threads(tool.threads(), [&] {
+    parallel_for_each_index(selected.size(), [&](size_t k) {
+      Item it = items[selected[k]];
+      try {
+        if (it.estimate.empty()) it.estimate = find_estimate(o.get_string("estimates"), it.frame.id);
+        rows[k] = score(it, o);
+      } catch (const std::exception& e) {
+        rows[k].entry = {{"id", it.frame.id}};
+        rows[k].error = e.what();
+      }
+    });
+  });
+
+  std::vector<eval::FrameMetrics> ok;
+  json frames = json::array(), failed = json::array();
+  std::map<std::string, std::vector<eval::FrameMetrics>> by_family;
+  for (const auto& r : rows) {
+    if (!r.ok) {
+      failed.push_back({{"id", r.entry["id"]}, {"error", r.error}});
+      tool.log().error("frame " + r.entry["id"].get<std::string>() + ": " + r.error);
+      continue;
+    }
+    ok.push_back(r.primary);
+    frames.push_back(r.entry);
+    if (!r.entry["family"].get<std::string>().empty()) by_family[r.entry["family"]].push_back(r.primary);
+  }
+  if (ok.empty()) throw Error(ExitCode::kRuntime, "noctua-evaluate: no frame could be scored");
+  json report{{"tool", tool.name()}, {"version", kVersion}, {"git", kGitRevision},
+              {"options", o.output_options_json()}, {"region", o.get_string("region")},
+              {"frames", frames}, {"failed", failed}, {"aggregate", eval::aggregate(ok)}};
+  if (by_family.size() > 1)
+    for (const auto& [fam, list] : by_family) report["by_family"][fam] = eval::aggregate(list);
+  print_table(rows, report["aggregate"]);
+
+  int code = failed.empty() ? 0 : static_cast<int>(ExitCode::kSomeFramesFailed);
+  if (!o.get_string("baseline").empty()) {
+    const std::string& base = o.get_string("baseline");
+    if (!io::file_exists(base))
+      throw Error(ExitCode::kRuntime, "noctua-evaluate: " + base + ": baseline missing (it is never created "
+                                      "implicitly: write one with --output)");
+    std::vector<std::string> specs;
+    std::stringstream ss(o.get_string("tolerance"));
+    for (std::string t; std::getline(ss, t, ',');)
+      if (!t.empty()) specs.push_back(t);
+    auto result = eval::check_regression(report, io::read_json_file(base), eval::parse_tolerances(specs), base);
+    for (const auto& l : result.lines) tool.log().info("regression: " + l);
+    report["regression"] = {{"baseline", base}, {"passed", result.passed}, {"failures", result.failures}};
+    if (!result.passed) {
+      for (const auto& f : result.failures) tool.log().error("regression: " + f);
+      code = static_cast<int>(ExitCode::kRuntime);
+    }
+  }
+  if (o.get_string("output").empty()) std::cout << report.dump(2) << "\n";
+  else io::write_json_atomic(o.get_string("output"), report);
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return app::guarded_main("noctua-evaluate", [&] { return run(argc, argv); });
+}
