@@ -244,9 +244,11 @@ std::string OptionSet::describe(const OptionSpec& s) const {
   d << " (default: " << (s.default_value.is_string() && s.default_value.get<std::string>().empty()
                              ? std::string("none")
                              : show(s.default_value));
-  if (s.min || s.max)
-    d << "; range [" << (s.min ? json(*s.min).dump() : "-inf") << ", "
-      << (s.max ? json(*s.max).dump() : "inf") << "]";
+  auto bound = [&](const std::optional<double>& b, const char* none) {
+    if (!b) return std::string(none);
+    return s.type == OptionType::kInt ? std::to_string(static_cast<long long>(*b)) : json(*b).dump();
+  };
+  if (s.min || s.max) d << "; range [" << bound(s.min, "-inf") << ", " << bound(s.max, "inf") << "]";
   if (!s.choices.empty()) {
     d << "; one of ";
     for (size_t i = 0; i < s.choices.size(); ++i) d << (i ? "|" : "") << s.choices[i];
