@@ -155,6 +155,9 @@ std::optional<int> Tool::parse(int argc, char** argv) {
     std::cout << options_.effective_json().dump(2) << "\n";
     return 0;
   }
+  for (const auto& check : requirements_)
+    for (auto& m : check(options_)) v.push_back(std::move(m));
+  throw_violations(name_, v);
   log_.configure(name_, options_.get_string("log-level"), options_.get_string("log-json"));
   return std::nullopt;
 }

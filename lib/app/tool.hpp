@@ -44,6 +44,12 @@ class Tool {
     validators_.push_back(std::move(v));
   }
 
+  // Checks of what a run needs (inputs given, outputs named). They run after
+  // --print-config, so a partial configuration can still be printed and edited.
+  void requirement(std::function<std::vector<std::string>(const OptionSet&)> v) {
+    requirements_.push_back(std::move(v));
+  }
+
   // Parses argv. Returns an exit code when the tool should stop now (--help,
   // --version, --print-config); throws a usage Error on any mistake.
   std::optional<int> parse(int argc, char** argv);
@@ -64,7 +70,7 @@ class Tool {
   std::vector<std::string> positional_keys_;
   std::string positional_help_, epilog_;
   std::vector<std::pair<std::string, std::unique_ptr<bool>>> actions_;
-  std::vector<std::function<std::vector<std::string>(const OptionSet&)>> validators_;
+  std::vector<std::function<std::vector<std::string>(const OptionSet&)>> validators_, requirements_;
 };
 
 // Runs body() and turns everything it throws into "<tool>: <message>" on stderr

@@ -96,7 +96,9 @@ json flatten_json(const json& nested) {
   json flat = json::object();
   for (auto it = nested.begin(); it != nested.end(); ++it) {
     if (it->is_object()) {
-      for (auto& [k, v] : flatten_json(*it).items()) flat[it.key() + "." + k] = v;
+      // Keep the temporary alive: items() only references it.
+      const json inner = flatten_json(*it);
+      for (auto& [k, v] : inner.items()) flat[it.key() + "." + k] = v;
     } else {
       flat[it.key()] = *it;
     }
@@ -154,7 +156,8 @@ void OptionSet::set_checked(const OptionSpec& spec, const json& v, const std::st
 
 void OptionSet::apply_json(const json& config, const std::string& source) {
   if (!config.is_object()) throw_usage(source, "", "", "", "a config must be a JSON object");
-  for (auto& [key, v] : flatten_json(config).items()) {
+  const json flat = flatten_json(config);
+  for (auto& [key, v] : flat.items()) {
     const OptionSpec* spec = find(key);
     if (!spec) {
       std::string near = nearest_name(key, keys());

@@ -45,6 +45,10 @@ void declare(app::Tool& tool) {
     std::vector<std::string> v = load_options<stereo::InputConversion>(o, "input.").violations("input.");
     if (o.get_int("max_disparity") <= o.get_int("min_disparity"))
       v.push_back("max_disparity = " + std::to_string(o.get_int("max_disparity")) + ": must exceed min_disparity");
+    return v;
+  });
+  tool.requirement([](const OptionSet& o) {
+    std::vector<std::string> v;
     bool pair = !o.get_string("left").empty() || !o.get_string("right").empty();
     if (pair == !o.get_string("manifest").empty())
       v.push_back("give either LEFT RIGHT (--left/--right) or --manifest");

@@ -49,6 +49,11 @@ void declare(app::Tool& tool) {
        "Comma-separated METRIC=VALUE regression tolerances (default: every shared metric, 0)"});
   tool.validator([](const OptionSet& o) {
     std::vector<std::string> v;
+    if (!o.get_string("gt_encoding").empty()) io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding");
+    return v;
+  });
+  tool.requirement([](const OptionSet& o) {
+    std::vector<std::string> v;
     bool pair = !o.get_string("estimate").empty() || !o.get_string("gt").empty();
     bool manifest = !o.get_string("manifest").empty();
     if (pair == manifest) v.push_back("give either ESTIMATE GT or --manifest with --estimates");
@@ -57,7 +62,6 @@ void declare(app::Tool& tool) {
     if (manifest && o.get_string("estimates").empty()) v.push_back("estimates = \"\": --manifest needs --estimates DIR");
     if (!o.get_string("tolerance").empty() && o.get_string("baseline").empty())
       v.push_back("tolerance = " + o.get_string("tolerance") + ": needs --baseline");
-    if (!o.get_string("gt_encoding").empty()) io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding");
     return v;
   });
   tool.epilog(

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs Noctua's build and test dependencies: Debian packages only, the exact list.
+# Idempotent: does nothing when every package is already installed.
+set -euo pipefail
+
+PACKAGES=(
+  g++ cmake ninja-build pkg-config git
+  libopencv-dev            # OpenCV 4.6 (+contrib): matchers, calibration, drawing
+  libopenimageio-dev       # image files: PNG/TIFF/PNM/JPEG/EXR/PFM
+  libcli11-dev             # command lines
+  nlohmann-json3-dev       # configs, sidecars, manifests, reports
+  libtbb-dev               # threads
+  libeigen3-dev            # linear algebra
+  libssl-dev               # sha256 of inputs (libcrypto)
+  libgtest-dev             # unit and CLI tests
+  libbenchmark-dev         # benchmarks
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "install-deps: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
+  SUDO="sudo"
+fi
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -q
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

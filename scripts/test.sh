@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Builds Noctua and runs every test: the Release build, then the same suite under
+# AddressSanitizer + UndefinedBehaviorSanitizer. Tests that need ../shared/datasets
+# (NOCTUA_DATA) or the fetched opencv-doc data say so and skip when it is absent.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+scripts/install-deps.sh
+datasets/fetch.sh || echo "test: opencv-doc data unavailable; tests that need it will skip" >&2
+export NOCTUA_DATA="${NOCTUA_DATA:-$root/../shared/datasets}"
+jobs="${NOCTUA_JOBS:-$(nproc)}"
+
+echo "== Release build and tests" >&2
+scripts/build.sh build
+ctest --test-dir build --output-on-failure -j "$jobs"
+
+echo "== Sanitizer build (address,undefined) and tests" >&2
+NOCTUA_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DNOCTUA_SANITIZE=address,undefined
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE slow
