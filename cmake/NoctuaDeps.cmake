@@ -8,6 +8,8 @@ function(noctua_require found_var what package)
 endfunction()
 
 find_package(OpenCV 4.5 QUIET COMPONENTS core imgproc imgcodecs calib3d features2d)
+# Only the modules Noctua uses: the full list drags in GUI and video stacks.
+set(NOCTUA_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_features2d)
 noctua_require(OpenCV_FOUND "OpenCV >= 4.5" libopencv-dev)
 # pkg-config rather than OpenImageIO's CMake package: Debian's references the
 # command-line tools (openimageio-tools), which a library user does not need.
@@ -25,6 +27,8 @@ find_package(Eigen3 3.3 QUIET CONFIG)
 noctua_require(Eigen3_FOUND "Eigen3" libeigen3-dev)
 find_package(OpenSSL QUIET)
 noctua_require(OPENSSL_FOUND "OpenSSL libcrypto (sha256 of inputs)" libssl-dev)
+find_package(ZLIB QUIET)
+noctua_require(ZLIB_FOUND "zlib (PNG structure checks)" zlib1g-dev)
 find_package(GTest QUIET CONFIG)
 noctua_require(GTest_FOUND "GoogleTest" libgtest-dev)
 find_package(benchmark QUIET CONFIG)

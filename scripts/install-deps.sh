@@ -12,6 +12,7 @@ PACKAGES=(
   libtbb-dev               # threads
   libeigen3-dev            # linear algebra
   libssl-dev               # sha256 of inputs (libcrypto)
+  zlib1g-dev               # PNG structure checks (crc32)
   libgtest-dev             # unit and CLI tests
   libbenchmark-dev         # benchmarks
 )

@@ -54,6 +54,7 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
   if (skipped) tool.log().info("resume: " + std::to_string(skipped) + " finished frames skipped");
 
   std::vector<json> failures(todo.size());
+  std::vector<ExitCode> codes(todo.size(), ExitCode::kRuntime);
   std::mutex mutex;
   Progress progress(tool.progress_mode(), todo.size(), tool.name());
   run_with_threads(tool.threads(), [&] {
@@ -66,6 +67,7 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
         ev["status"] = "ok";
       } catch (const Error& e) {
         failures[k] = {{"id", spec.ids[i]}, {"error", e.what()}};
+        codes[k] = e.code();
       } catch (const cv::Exception& e) {
         failures[k] = {{"id", spec.ids[i]}, {"error", std::string("OpenCV: ") + e.err}};
       } catch (const std::exception& e) {
@@ -76,13 +78,19 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
         ev["status"] = "failed";
         ev["error"] = failures[k]["error"];
         std::lock_guard<std::mutex> lock(mutex);
-        tool.log().error("frame " + spec.ids[i] + ": " + failures[k]["error"].get<std::string>());
+        if (todo.size() > 1)
+          tool.log().error("frame " + spec.ids[i] + ": " + failures[k]["error"].get<std::string>());
       }
       tool.log().event(ev);
       progress.tick();
     });
   });
   progress.finish();
+  // One pair behaves like one command: its error is the tool's error (one line).
+  if (todo.size() == 1 && !failures[0].is_null()) {
+    tool.log().event({{"event", "end"}, {"failed", failures[0]}});
+    throw Error(codes[0], failures[0]["error"].get<std::string>());
+  }
 
   BatchResult r;
   json failed = json::array();

@@ -6,7 +6,9 @@
 // A frame is complete when all its outputs exist and the sidecar of its first
 // output records the run's options hash; --resume skips complete frames and
 // redoes the others. Without --resume or --overwrite an existing output is a usage
-// error raised before any frame runs.
+// error raised before any frame runs. When several frames run, a failing frame is
+// reported and the others continue (exit code 3); when exactly one frame runs, its
+// error is rethrown so a single pair behaves like a single command.
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>

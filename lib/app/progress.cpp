@@ -22,7 +22,8 @@ void Progress::tick() {
   auto now = std::chrono::steady_clock::now();
   if (done_ < total_ && now - last_draw_ < std::chrono::milliseconds(200)) return;
   last_draw_ = now;
-  draw(false);
+  draw(done_ == total_);
+  if (done_ == total_) finished_ = true;
 }
 
 void Progress::finish() {

@@ -146,9 +146,8 @@ std::optional<int> Tool::parse(int argc, char** argv) {
     v.push_back("shard = " + options_.get_string("shard") + ": expected K/N with 0 <= K < N");
   if (options_.get_int("threads") < 0)
     v.push_back("threads = " + std::to_string(options_.get_int("threads")) + ": must be >= 0");
-  if (v.empty())
-    for (const auto& check : validators_)
-      for (auto& m : check(options_)) v.push_back(std::move(m));
+  for (const auto& check : validators_)
+    for (auto& m : check(options_)) v.push_back(std::move(m));
   throw_violations(name_, v);
 
   if (print_config) {

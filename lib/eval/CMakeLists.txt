@@ -4,4 +4,4 @@ add_library(noctua_eval STATIC
   error_map.cpp
   regression.cpp)
 target_include_directories(noctua_eval PUBLIC ${CMAKE_SOURCE_DIR}/lib)
-target_link_libraries(noctua_eval PUBLIC noctua_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_link_libraries(noctua_eval PUBLIC noctua_core ${NOCTUA_OPENCV_LIBS} nlohmann_json::nlohmann_json)

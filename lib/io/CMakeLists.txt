@@ -4,5 +4,7 @@ add_library(noctua_io STATIC
   image_io.cpp
   json_file.cpp
   manifest.cpp
+  netpbm.cpp
+  png_check.cpp
   sidecar.cpp)
-target_link_libraries(noctua_io PUBLIC noctua_core ${OpenCV_LIBS} PRIVATE PkgConfig::OIIO opencv_imgcodecs)
+target_link_libraries(noctua_io PUBLIC noctua_core ${NOCTUA_OPENCV_LIBS} PRIVATE PkgConfig::OIIO ZLIB::ZLIB)

@@ -9,6 +9,8 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/netpbm.hpp"
+#include "io/png_check.hpp"
 
 namespace noctua::io {
 namespace {
@@ -42,6 +44,7 @@ std::string one_line(std::string s) {
 
 std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path) {
   if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
+  check_png_structure(path);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw_runtime("", path, "cannot read image: " + one_line(OIIO::geterror()));
   return in;
@@ -50,12 +53,20 @@ std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path) {
 }  // namespace
 
 ImageInfo probe_image(const std::string& path) {
+  if (is_netpbm_path(path)) {
+    cv::Mat m = read_image(path);
+    return {m.cols, m.rows, m.channels(), m.depth(), "pnm"};
+  }
   auto in = open_input(path);
   const OIIO::ImageSpec& s = in->spec();
   return {s.width, s.height, s.nchannels, depth_for(s.format), in->format_name()};
 }
 
 cv::Mat read_image(const std::string& path) {
+  if (is_netpbm_path(path)) {
+    if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
+    return read_netpbm(path);
+  }
   auto in = open_input(path);
   const OIIO::ImageSpec& s = in->spec();
   if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.nchannels > 4)
@@ -73,6 +84,7 @@ cv::Mat read_image(const std::string& path) {
 
 cv::Mat read_gray_like_decoder(const std::string& path) {
   if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
+  check_png_structure(path);
   cv::Mat g;
   try {
     g = cv::imread(path, cv::IMREAD_GRAYSCALE);
@@ -92,10 +104,23 @@ void write_image(const std::string& path, const cv::Mat& image) {
     throw_runtime("", path, "float images need EXR, PFM or TIFF");
   make_parent_dirs(path);
   std::string tmp = temp_sibling(path);
+  if (is_netpbm_path(path)) {
+    try {
+      write_netpbm(tmp, path, image);
+    } catch (const Error&) {
+      std::remove(tmp.c_str());
+      throw;
+    }
+    commit_temp(tmp, path);
+    return;
+  }
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw_runtime("", path, "cannot write image: " + one_line(OIIO::geterror()));
   OIIO::ImageSpec spec(image.cols, image.rows, image.channels(), t);
   if (ext == ".exr") spec.attribute("compression", "zip");
+  // OIIO stamps EXR/TIFF with the current time unless told otherwise; identical runs
+  // must give identical bytes (the sidecar records when a file was made).
+  if (ext == ".exr" || ext == ".tif" || ext == ".tiff") spec.attribute("DateTime", "");
   cv::Mat contiguous = image.isContinuous() ? image : image.clone();
   bool ok = out->open(tmp, spec) && out->write_image(t, contiguous.data) && out->close();
   if (!ok) {

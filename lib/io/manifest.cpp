@@ -32,7 +32,11 @@ std::vector<std::string> glob_sorted(const std::string& pattern, const std::stri
   if (rc == 0)
     for (size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
   globfree(&g);
-  if (out.empty()) throw_usage("", "", key, pattern, "matches no file");
+  if (out.empty()) {
+    // A plain path that does not exist is a missing input, not an empty pattern.
+    if (pattern.find_first_of("*?[") == std::string::npos) throw_runtime("", pattern, "no such file");
+    throw_usage("", "", key, pattern, "matches no file");
+  }
   std::sort(out.begin(), out.end());
   return out;
 }

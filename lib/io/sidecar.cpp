@@ -47,16 +47,21 @@ CameraModel CameraModel::from_json(const json& j, const std::string& source) {
     if (!(v > 0)) throw_usage("", source, std::string("camera.") + key, json(v).dump(), why);
     return v;
   };
+  auto whole = [&](const char* key, double v) {
+    if (v != std::floor(v) || std::abs(v) > 1e6)
+      throw_usage("", source, std::string("camera.") + key, json(v).dump(), "must be a whole number");
+    return static_cast<int>(v);
+  };
   CameraModel c;
-  c.width = static_cast<int>(positive("width", "must be > 0"));
-  c.height = static_cast<int>(positive("height", "must be > 0"));
+  c.width = whole("width", positive("width", "must be > 0"));
+  c.height = whole("height", positive("height", "must be > 0"));
   c.fx = positive("fx", "must be > 0 (focal length in pixels)");
   c.fy = positive("fy", "must be > 0 (focal length in pixels)");
   c.cx = number("cx", true);
   c.cy = number("cy", true);
   c.baseline_m = positive("baseline_m", "must be > 0 (a zero baseline gives no range)");
   c.doffs = number("doffs", false);
-  c.level = static_cast<int>(number("level", false));
+  c.level = whole("level", number("level", false));
   if (c.level < 0 || c.level > 8)
     throw_usage("", source, "camera.level", std::to_string(c.level), "must be in [0, 8]");
   return c;

@@ -32,6 +32,8 @@ struct MatcherInfo {
   std::string prefix;       // option prefix, e.g. "sgbm."
   bool accepts_16bit = false;
   void (*declare)(OptionSet& options);
+  // Cross-option constraints beyond ranges/choices ("sgbm.P2 = 100: must be > sgbm.P1").
+  std::vector<std::string> (*violations)(const OptionSet& options);
   // Validates its options (usage Error listing every violation) and builds the matcher.
   std::unique_ptr<Matcher> (*create)(const OptionSet& options);
 };

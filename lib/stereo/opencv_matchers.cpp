@@ -122,6 +122,7 @@ cv::Mat opencv_fixed_to_float(const cv::Mat& fixed16, int min_disparity) {
 MatcherInfo opencv_bm_info() {
   return {"opencv-bm", "OpenCV StereoBM block matching (8-bit)", "bm.", false,
           [](OptionSet& o) { declare_options(o, "bm.", OpenCvBmOptions{}, "opencv-bm"); },
+          [](const OptionSet& o) { return load_options<OpenCvBmOptions>(o, "bm.").violations(); },
           [](const OptionSet& o) -> std::unique_ptr<Matcher> {
             auto opts = load_options<OpenCvBmOptions>(o, "bm.");
             throw_all("opencv-bm", opts.violations());
@@ -132,6 +133,7 @@ MatcherInfo opencv_bm_info() {
 MatcherInfo opencv_sgbm_info() {
   return {"opencv-sgbm", "OpenCV StereoSGBM semi-global block matching (8-bit)", "sgbm.", false,
           [](OptionSet& o) { declare_options(o, "sgbm.", OpenCvSgbmOptions{}, "opencv-sgbm"); },
+          [](const OptionSet& o) { return load_options<OpenCvSgbmOptions>(o, "sgbm.").violations(); },
           [](const OptionSet& o) -> std::unique_ptr<Matcher> {
             auto opts = load_options<OpenCvSgbmOptions>(o, "sgbm.");
             throw_all("opencv-sgbm", opts.violations());

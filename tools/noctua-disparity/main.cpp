@@ -43,6 +43,8 @@ void declare(app::Tool& tool) {
   for (const auto& m : stereo::matcher_registry()) m.declare(tool.options());
   tool.validator([](const OptionSet& o) {
     std::vector<std::string> v = load_options<stereo::InputConversion>(o, "input.").violations("input.");
+    if (const auto* m = stereo::find_matcher(o.get_string("matcher")))
+      for (auto& s : m->violations(o)) v.push_back(std::move(s));
     if (o.get_int("max_disparity") <= o.get_int("min_disparity"))
       v.push_back("max_disparity = " + std::to_string(o.get_int("max_disparity")) + ": must exceed min_disparity");
     return v;

@@ -1,6 +1,7 @@
 // noctua-evaluate: score disparities against ground truth (Middlebury and KITTI
 // metrics), per frame and aggregated, with error maps and baseline regression.
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -27,6 +28,14 @@ using namespace noctua;
 
 namespace {
 
+std::vector<std::string> tolerance_specs(const OptionSet& o) {
+  std::vector<std::string> specs;
+  std::stringstream ss(o.get_string("tolerance"));
+  for (std::string t; std::getline(ss, t, ',');)
+    if (!t.empty()) specs.push_back(t);
+  return specs;
+}
+
 void declare(app::Tool& tool) {
   tool.io_option("estimate", "Estimated disparity (encoding from its sidecar)");
   tool.io_option("gt", "Ground-truth disparity");
@@ -41,6 +50,9 @@ void declare(app::Tool& tool) {
   opt({"gt_encoding", OptionType::kString, "", "",
        "Ground-truth encoding: float, kitti16 or png:DIVISOR (default: its sidecar, the manifest, or float files)"});
   opt({"mask_value", OptionType::kInt, 255, "", "Mask value that marks evaluated pixels (Middlebury masks: 255)", 0.0, 65535.0});
+  opt({"mask_rule", OptionType::kString, "equals", "",
+       "Which mask pixels are scored: equal to mask_value, or any nonzero (e.g. a KITTI disp_noc image as mask)",
+       std::nullopt, std::nullopt, {"equals", "nonzero"}});
   opt({"region", OptionType::kString, "nonocc", "",
        "Manifest mask scored for the aggregate (frames without it use GT > 0)", std::nullopt, std::nullopt,
        {"nonocc", "all", "disc"}});
@@ -49,7 +61,16 @@ void declare(app::Tool& tool) {
        "Comma-separated METRIC=VALUE regression tolerances (default: every shared metric, 0)"});
   tool.validator([](const OptionSet& o) {
     std::vector<std::string> v;
-    if (!o.get_string("gt_encoding").empty()) io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding");
+    auto check = [&](const std::function<void()>& f) {
+      try {
+        f();
+      } catch (const Error& e) {
+        v.push_back(e.what());
+      }
+    };
+    if (!o.get_string("gt_encoding").empty())
+      check([&] { io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding"); });
+    check([&] { eval::parse_tolerances(tolerance_specs(o)); });
     return v;
   });
   tool.requirement([](const OptionSet& o) {
@@ -83,9 +104,10 @@ struct Scored {
   eval::FrameMetrics primary;
   bool ok = false;
   std::string error;
+  ExitCode code = ExitCode::kRuntime;
 };
 
-cv::Mat read_mask(const std::string& path, int value, const cv::Size& size) {
+cv::Mat read_mask(const std::string& path, int value, bool nonzero, const cv::Size& size) {
   cv::Mat m = io::read_image(path);
   if (m.channels() != 1) throw_usage("", path, "", "", "a mask must have one channel");
   if (m.size() != size)
@@ -93,7 +115,7 @@ cv::Mat read_mask(const std::string& path, int value, const cv::Size& size) {
                                       " differs from the ground truth");
   cv::Mat m32;
   m.convertTo(m32, CV_32F);
-  cv::Mat out = m32 == static_cast<float>(value);
+  cv::Mat out = nonzero ? (m32 != 0.0f) : (m32 == static_cast<float>(value));
   return out;
 }
 
@@ -127,7 +149,7 @@ Scored score(const Item& it, const OptionSet& o) {
   s.entry = {{"id", f.id}, {"family", it.family}, {"estimate", it.estimate}, {"gt", f.gt}};
   json regions = json::object();
   for (const auto& [name, path] : f.masks) {
-    cv::Mat mask = read_mask(path, mask_value, gt.size());
+    cv::Mat mask = read_mask(path, mask_value, o.get_string("mask_rule") == "nonzero", gt.size());
     regions[name] = eval::compute_metrics(est, gt, mask, mo);
     if (name == region) primary_mask = mask, used = name;
   }
@@ -169,6 +191,10 @@ int run(int argc, char** argv) {
   if (auto code = tool.parse(argc, argv)) return *code;
   const OptionSet& o = tool.options();
 
+  // A missing baseline fails before any work, and is never created implicitly.
+  if (!o.get_string("baseline").empty() && !io::file_exists(o.get_string("baseline")))
+    throw Error(ExitCode::kRuntime, "noctua-evaluate: " + o.get_string("baseline") +
+                                        ": baseline missing (write one with --output from a trusted run)");
   std::vector<Item> items;
   if (!o.get_string("manifest").empty()) {
     json raw = io::read_json_file(o.get_string("manifest"));
@@ -198,6 +224,10 @@ int run(int argc, char** argv) {
       try {
         if (it.estimate.empty()) it.estimate = find_estimate(o.get_string("estimates"), it.frame.id);
         rows[k] = score(it, o);
+      } catch (const Error& e) {
+        rows[k].entry = {{"id", it.frame.id}};
+        rows[k].error = e.what();
+        rows[k].code = e.code();
       } catch (const std::exception& e) {
         rows[k].entry = {{"id", it.frame.id}};
         rows[k].error = e.what();
@@ -205,6 +235,8 @@ int run(int argc, char** argv) {
     });
   });
 
+  // One pair behaves like one command: its error is the tool's error.
+  if (rows.size() == 1 && !rows[0].ok) throw Error(rows[0].code, rows[0].error);
   std::vector<eval::FrameMetrics> ok;
   json frames = json::array(), failed = json::array();
   std::map<std::string, std::vector<eval::FrameMetrics>> by_family;
@@ -229,14 +261,7 @@ int run(int argc, char** argv) {
   int code = failed.empty() ? 0 : static_cast<int>(ExitCode::kSomeFramesFailed);
   if (!o.get_string("baseline").empty()) {
     const std::string& base = o.get_string("baseline");
-    if (!io::file_exists(base))
-      throw Error(ExitCode::kRuntime, "noctua-evaluate: " + base + ": baseline missing (it is never created "
-                                      "implicitly: write one with --output)");
-    std::vector<std::string> specs;
-    std::stringstream ss(o.get_string("tolerance"));
-    for (std::string t; std::getline(ss, t, ',');)
-      if (!t.empty()) specs.push_back(t);
-    auto result = eval::check_regression(report, io::read_json_file(base), eval::parse_tolerances(specs), base);
+    auto result = eval::check_regression(report, io::read_json_file(base), eval::parse_tolerances(tolerance_specs(o)), base);
     for (const auto& l : result.lines) tool.log().info("regression: " + l);
     report["regression"] = {{"baseline", base}, {"passed", result.passed}, {"failures", result.failures}};
     if (!result.passed) {

@@ -1,0 +1,40 @@
+// Guards for a test process, so that a library bug that corrupts memory fails the
+// test quickly instead of hanging ctest for its 600 s timeout or exhausting the
+// machine's memory (and the other jobs running on it):
+//  - the address space is capped (runaway allocation -> std::bad_alloc);
+//  - every test runs under a watchdog alarm (an endless loop -> exit code 1).
+#include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+namespace {
+
+constexpr unsigned kWatchdogSeconds = 5;
+
+void on_alarm(int) {
+  static const char msg[] = "\n*** test watchdog: the test ran longer than 5 s, aborting\n";
+  ssize_t ignored = ::write(STDERR_FILENO, msg, sizeof msg - 1);
+  (void)ignored;
+  ::_exit(1);
+}
+
+class Watchdog : public ::testing::EmptyTestEventListener {
+  void OnTestStart(const ::testing::TestInfo&) override { ::alarm(kWatchdogSeconds); }
+  void OnTestEnd(const ::testing::TestInfo&) override { ::alarm(0); }
+};
+
+const bool kGuarded = [] {
+  constexpr rlim_t kLimit = rlim_t{3} << 30;  // 3 GiB of address space
+  rlimit r{};
+  if (getrlimit(RLIMIT_AS, &r) == 0 && (r.rlim_cur == RLIM_INFINITY || r.rlim_cur > kLimit)) {
+    r.rlim_cur = kLimit;
+    setrlimit(RLIMIT_AS, &r);
+  }
+  ::signal(SIGALRM, on_alarm);
+  ::testing::UnitTest::GetInstance()->listeners().Append(new Watchdog);
+  return true;
+}();
+
+}  // namespace
