@@ -1,9 +1,15 @@
-# noctua_add_test(NAME SOURCES a.cpp b.cpp LIBS noctua_x)
+# noctua_add_test(NAME [GUARDED] SOURCES a.cpp b.cpp LIBS noctua_x)
 # One GoogleTest executable per area; each TEST becomes its own CTest entry.
+# GUARDED adds tests/support/test_guard.cpp (address-space cap, 5 s per test) —
+# for unit tests, which are fast; CLI and regression tests run tools for longer.
 include(GoogleTest)
 function(noctua_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "GUARDED" "" "SOURCES;LIBS" ${ARGN})
+  if(T_GUARDED)
+    list(APPEND T_SOURCES ${CMAKE_SOURCE_DIR}/tests/support/test_guard.cpp)
+  endif()
   add_executable(${name} ${T_SOURCES})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}" NOCTUA_BINARY_DIR="${CMAKE_BINARY_DIR}")

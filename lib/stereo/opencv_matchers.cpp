@@ -21,6 +21,18 @@ void check_pair(const cv::Mat& left, const cv::Mat& right, const DisparityRange&
                 "image width " + std::to_string(left.cols) + " is too small for this range");
 }
 
+// OpenCV reports bad input through cv::Exception; ours is one-line Error.
+cv::Mat compute_float(cv::StereoMatcher& m, const cv::Mat& left, const cv::Mat& right,
+                      const DisparityRange& range, const char* who) {
+  cv::Mat fixed;
+  try {
+    m.compute(left, right, fixed);
+  } catch (const cv::Exception& e) {
+    throw_runtime(who, "", e.err);
+  }
+  return opencv_fixed_to_float(fixed, range.min);
+}
+
 void throw_all(const char* who, const std::vector<std::string>& v) {
   if (v.empty()) return;
   std::string m;
@@ -44,13 +56,7 @@ class BmMatcher : public Matcher {
     bm->setSpeckleWindowSize(o_.speckleWindowSize);
     bm->setSpeckleRange(o_.speckleRange);
     bm->setDisp12MaxDiff(o_.disp12MaxDiff);
-    cv::Mat fixed;
-    try {
-      bm->compute(left, right, fixed);
-    } catch (const cv::Exception& e) {
-      throw_runtime("opencv-bm", "", e.err);
-    }
-    return opencv_fixed_to_float(fixed, range.min);
+    return compute_float(*bm, left, right, range, "opencv-bm");
   }
 
  private:
@@ -69,13 +75,7 @@ class SgbmMatcher : public Matcher {
     auto sgbm = cv::StereoSGBM::create(range.min, opencv_num_disparities(range), o_.blockSize, o_.P1,
                                        o_.P2, o_.disp12MaxDiff, o_.preFilterCap, o_.uniquenessRatio,
                                        o_.speckleWindowSize, o_.speckleRange, mode);
-    cv::Mat fixed;
-    try {
-      sgbm->compute(left, right, fixed);
-    } catch (const cv::Exception& e) {
-      throw_runtime("opencv-sgbm", "", e.err);
-    }
-    return opencv_fixed_to_float(fixed, range.min);
+    return compute_float(*sgbm, left, right, range, "opencv-sgbm");
   }
 
  private:

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
+#include "expect_error.hpp"
 #include "core/option_set.hpp"
 #include "stereo/matcher.hpp"
 
@@ -56,27 +57,5 @@ inline ::testing::AssertionResult bit_identical(const cv::Mat& a, const cv::Mat&
     if (std::memcmp(a.ptr(y), b.ptr(y), row) != 0) return ::testing::AssertionFailure() << "row " << y << " differs";
   return ::testing::AssertionSuccess();
 }
-
-template <class F>
-std::string error_message(F&& fn, ExitCode code) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    EXPECT_EQ(static_cast<int>(e.code()), static_cast<int>(code)) << e.what();
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not a noctua::Error: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "no noctua::Error thrown";
-  return "";
-}
-
-inline ::testing::AssertionResult contains(const std::string& haystack, const std::string& needle) {
-  if (haystack.find(needle) != std::string::npos) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "\"" << needle << "\" not in \"" << haystack << "\"";
-}
-
-#define EXPECT_CONTAINS(haystack, needle) EXPECT_TRUE(::noctua::test::contains((haystack), (needle)))
 
 }  // namespace noctua::test
