@@ -17,6 +17,13 @@ struct DisparityRange {
   int max = 64;
 };
 
+// A matcher's full output: the disparity and, where the matcher computes one, a
+// per-pixel confidence in [0, 1] (CV_32FC1, NaN where disparity is invalid).
+struct MatchResult {
+  cv::Mat disparity;
+  cv::Mat confidence;  // empty when the matcher has none
+};
+
 class Matcher {
  public:
   virtual ~Matcher() = default;
@@ -24,6 +31,10 @@ class Matcher {
   // says so). Returns the left-view disparity, CV_32FC1, NaN where there is none.
   virtual cv::Mat match(const cv::Mat& left, const cv::Mat& right,
                         const DisparityRange& range) const = 0;
+  virtual MatchResult match_with_confidence(const cv::Mat& left, const cv::Mat& right,
+                                            const DisparityRange& range) const {
+    return {match(left, right, range), cv::Mat()};
+  }
 };
 
 struct MatcherInfo {

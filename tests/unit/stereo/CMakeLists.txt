@@ -1,3 +1,2 @@
-noctua_add_test(stereo_test
-  GUARDED SOURCES opencv_matchers_test.cpp input_conversion_test.cpp matcher_registry_test.cpp
-  LIBS noctua_stereo noctua_io)
+file(GLOB NOCTUA_STEREO_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+noctua_add_test(stereo_test GUARDED SOURCES ${NOCTUA_STEREO_TESTS} LIBS noctua_stereo noctua_io)
