@@ -3,6 +3,8 @@
 #include <opencv2/core.hpp>
 
 #include <chrono>
+#include <filesystem>
+#include <set>
 #include <mutex>
 
 #include "app/progress.hpp"
@@ -49,6 +51,13 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
     }
     todo.push_back(i);
   }
+  // Temporary files of a killed earlier run are garbage: clear them once per directory.
+  std::set<std::string> dirs;
+  for (size_t i : todo)
+    for (const auto& o : spec.outputs(i)) dirs.insert(std::filesystem::path(o).parent_path().string());
+  int stale = 0;
+  for (const auto& d : dirs) stale += io::remove_stale_temps(d);
+  if (stale) tool.log().info("removed " + std::to_string(stale) + " temporary files of an interrupted run");
   tool.log().event({{"event", "start"}, {"frames", spec.ids.size()}, {"selected", selected},
                     {"to_do", todo.size()}, {"skipped", skipped}});
   if (skipped) tool.log().info("resume: " + std::to_string(skipped) + " finished frames skipped");

@@ -5,6 +5,7 @@ add_library(noctua_io STATIC
   json_file.cpp
   manifest.cpp
   netpbm.cpp
+  point_cloud.cpp
   png_check.cpp
   sidecar.cpp)
 target_link_libraries(noctua_io PUBLIC noctua_core ${NOCTUA_OPENCV_LIBS} PRIVATE PkgConfig::OIIO ZLIB::ZLIB)

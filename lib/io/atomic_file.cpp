@@ -1,10 +1,12 @@
 #include "io/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -66,6 +68,25 @@ std::string read_text_file(const std::string& path) {
 bool file_exists(const std::string& path) {
   std::error_code ec;
   return fs::is_regular_file(path, ec);
+}
+
+}  // namespace noctua::io
+
+namespace noctua::io {
+
+int remove_stale_temps(const std::string& dir) {
+  static const std::string prefix = ".noctua-tmp-";
+  std::error_code ec;
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(dir.empty() ? "." : dir, ec)) {
+    std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)) {
+      if (fs::remove(e.path(), ec)) ++removed;
+    }
+  }
+  return removed;
 }
 
 }  // namespace noctua::io

@@ -24,4 +24,8 @@ std::string read_text_file(const std::string& path);
 
 bool file_exists(const std::string& path);
 
+// Removes ".noctua-tmp-<pid>-*" files in `dir` left by processes that no longer run
+// (a killed run); files of live processes are kept. Returns how many were removed.
+int remove_stale_temps(const std::string& dir);
+
 }  // namespace noctua::io

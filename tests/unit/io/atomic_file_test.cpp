@@ -1,5 +1,7 @@
 #include "io/atomic_file.hpp"
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -50,6 +52,19 @@ TEST(AtomicFile, CommitFailureRemovesTheTempAndNamesTheTarget) {
   test::write_bytes(tmp, "data");
   EXPECT_CONTAINS(error_message([&] { commit_temp(tmp, target); }, ExitCode::kRuntime), target);
   EXPECT_FALSE(fs::exists(tmp));
+}
+
+TEST(AtomicFile, StaleTempsOfDeadProcessesAreRemovedLiveOnesKept) {
+  TempDir dir;
+  // Linux pids stay below 2^22, so this one never runs.
+  const std::string dead = dir.file(".noctua-tmp-999999999-0-frame.exr");
+  const std::string live = dir.file(".noctua-tmp-" + std::to_string(::getpid()) + "-0-frame.exr");
+  const std::string other = dir.file("frame.exr");
+  for (const auto& p : {dead, live, other}) test::write_bytes(p, "x");
+  EXPECT_EQ(remove_stale_temps(dir.path().string()), 1);
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other));
 }
 
 TEST(AtomicFile, ReadMissingFileNamesIt) {

@@ -1,0 +1,257 @@
+#include "stereo/prefilter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.hpp"
+
+namespace noctua::stereo {
+
+namespace {
+
+constexpr int kMaxBox = 255;  // keeps the exact int64 difference-of-boxes products in range
+
+std::string num(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void check_box(std::vector<std::string>& v, const std::string& key, int box, int min_box) {
+  if (box < min_box || box > kMaxBox || box % 2 == 0)
+    v.push_back(key + " = " + std::to_string(box) + ": must be odd, in [" + std::to_string(min_box) + ", " +
+                std::to_string(kMaxBox) + "]");
+}
+
+void check_stretch(std::vector<std::string>& v, const std::string& p, double low, double high) {
+  if (!(low >= 0 && low <= 100)) v.push_back(p + "stretch.low = " + num(low) + ": must be in [0, 100]");
+  if (!(high >= 0 && high <= 100)) v.push_back(p + "stretch.high = " + num(high) + ": must be in [0, 100]");
+  if (!(high > low))
+    v.push_back(p + "stretch.high = " + num(high) + ": must exceed " + p + "stretch.low (" + num(low) + ")");
+}
+
+void check_dob(std::vector<std::string>& v, const std::string& p, int small_box, int large_box, double gain) {
+  check_box(v, p + "dob.small", small_box, 1);
+  check_box(v, p + "dob.large", large_box, 3);
+  if (small_box >= large_box)
+    v.push_back(p + "dob.small = " + std::to_string(small_box) + ": must be smaller than " + p + "dob.large (" +
+                std::to_string(large_box) + ")");
+  if (!(gain > 0 && std::isfinite(gain))) v.push_back(p + "dob.gain = " + num(gain) + ": must be > 0");
+}
+
+void check_gamma(std::vector<std::string>& v, const std::string& p, double gamma) {
+  if (!(gamma > 0 && std::isfinite(gamma))) v.push_back(p + "gamma.value = " + num(gamma) + ": must be > 0");
+}
+
+void throw_all(const std::vector<std::string>& v) {
+  if (v.empty()) return;
+  std::string m;
+  for (const auto& s : v) m += (m.empty() ? "" : "; ") + s;
+  throw Error(ExitCode::kUsage, "prefilter: " + m);
+}
+
+void check_input(const cv::Mat& g, const char* step) {
+  if (g.empty()) throw_usage("prefilter", "", "", "", std::string(step) + ": empty image");
+  if (g.type() != CV_8UC1 && g.type() != CV_16UC1)
+    throw_usage("prefilter", "", "", "",
+                std::string(step) + ": input must be CV_8UC1 or CV_16UC1, not " + cv::typeToString(g.type()));
+}
+
+int max_of(const cv::Mat& g) { return g.depth() == CV_8U ? 255 : 65535; }
+int mid_of(const cv::Mat& g) { return g.depth() == CV_8U ? 128 : 32768; }
+
+// floor(a / b) for b > 0.
+int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+// a / b rounded half up, b > 0.
+int64_t div_round(int64_t a, int64_t b) { return floor_div(2 * a + b, 2 * b); }
+
+// Applies a per-value table (size M + 1) to every pixel.
+template <class T>
+cv::Mat apply_lut(const cv::Mat& g, const std::vector<T>& lut) {
+  cv::Mat out(g.size(), g.type());
+  for (int y = 0; y < g.rows; ++y) {
+    const T* s = g.ptr<T>(y);
+    T* o = out.ptr<T>(y);
+    for (int x = 0; x < g.cols; ++x) o[x] = lut[s[x]];
+  }
+  return out;
+}
+
+cv::Mat lut_of(const cv::Mat& g, const std::function<int(int)>& f) {
+  const int m = max_of(g);
+  if (g.depth() == CV_8U) {
+    std::vector<uint8_t> lut(m + 1);
+    for (int v = 0; v <= m; ++v) lut[v] = static_cast<uint8_t>(f(v));
+    return apply_lut(g, lut);
+  }
+  std::vector<uint16_t> lut(m + 1);
+  for (int v = 0; v <= m; ++v) lut[v] = static_cast<uint16_t>(f(v));
+  return apply_lut(g, lut);
+}
+
+// Value at rank floor(p / 100 * (N - 1)) through the exact histogram.
+int percentile_value(const cv::Mat& g, const std::vector<size_t>& hist, double pct) {
+  const size_t target = static_cast<size_t>(pct / 100.0 * static_cast<double>(g.total() - 1));
+  size_t acc = 0;
+  for (size_t v = 0; v < hist.size(); ++v) {
+    acc += hist[v];
+    if (acc > target) return static_cast<int>(v);
+  }
+  return static_cast<int>(hist.size()) - 1;
+}
+
+template <class T>
+std::vector<size_t> histogram(const cv::Mat& g) {
+  std::vector<size_t> hist(size_t(std::numeric_limits<T>::max()) + 1, 0);
+  for (int y = 0; y < g.rows; ++y) {
+    const T* p = g.ptr<T>(y);
+    for (int x = 0; x < g.cols; ++x) ++hist[p[x]];
+  }
+  return hist;
+}
+
+// Exact box sums of `g` with replicated borders: an integral image (CV_64F holds the
+// integer sums exactly, far below 2^53) of `g` padded by `pad` on every side.
+class BoxSums {
+ public:
+  BoxSums(const cv::Mat& g, int pad) : pad_(pad) {
+    cv::Mat padded;
+    cv::copyMakeBorder(g, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
+    cv::integral(padded, ii_, CV_64F);
+  }
+  // Sum over the box x box window centred on (x, y) of the unpadded image.
+  int64_t sum(int y, int x, int box) const {
+    const int h = box / 2;
+    const int y0 = y + pad_ - h, y1 = y + pad_ + h + 1;
+    const int x0 = x + pad_ - h, x1 = x + pad_ + h + 1;
+    const double* a = ii_.ptr<double>(y0);
+    const double* b = ii_.ptr<double>(y1);
+    return static_cast<int64_t>(b[x1] - b[x0] - a[x1] + a[x0]);
+  }
+
+ private:
+  int pad_;
+  cv::Mat ii_;
+};
+
+// out = mid + response(box sums, pixel), saturated; `response` returns the signed
+// result already rounded.
+template <class T, class F>
+void offset_response(const cv::Mat& g, cv::Mat& out, const F& response) {
+  const int64_t m = std::numeric_limits<T>::max(), mid = (m + 1) / 2;
+  for (int y = 0; y < g.rows; ++y) {
+    const T* s = g.ptr<T>(y);
+    T* o = out.ptr<T>(y);
+    for (int x = 0; x < g.cols; ++x) o[x] = static_cast<T>(std::clamp<int64_t>(mid + response(y, x, s[x]), 0, m));
+  }
+}
+
+template <class F>
+cv::Mat offset_image(const cv::Mat& g, const F& response) {
+  cv::Mat out(g.size(), g.type());
+  if (g.depth() == CV_8U) offset_response<uint8_t>(g, out, response);
+  else offset_response<uint16_t>(g, out, response);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> PrefilterOptions::violations(const std::string& p) const {
+  std::vector<std::string> v;
+  check_stretch(v, p, stretch_low, stretch_high);
+  check_box(v, p + "bandpass.box", bandpass_box, 3);
+  check_dob(v, p, dob_small, dob_large, dob_gain);
+  check_gamma(v, p, gamma_value);
+  return v;
+}
+
+cv::Mat percentile_stretch(const cv::Mat& gray, double low_pct, double high_pct) {
+  check_input(gray, "stretch");
+  std::vector<std::string> v;
+  check_stretch(v, kPrefilterPrefix, low_pct, high_pct);
+  throw_all(v);
+  const auto hist = gray.depth() == CV_8U ? histogram<uint8_t>(gray) : histogram<uint16_t>(gray);
+  const int lo = percentile_value(gray, hist, low_pct);
+  const int hi = percentile_value(gray, hist, high_pct);
+  const int m = max_of(gray), mid = mid_of(gray);
+  return lut_of(gray, [&](int x) -> int {
+    if (x <= lo) return x < lo || lo < hi ? 0 : mid;
+    if (x >= hi) return m;
+    return static_cast<int>(div_round(int64_t(x - lo) * m, hi - lo));
+  });
+}
+
+cv::Mat band_pass(const cv::Mat& gray, int box) {
+  check_input(gray, "bandpass");
+  std::vector<std::string> v;
+  check_box(v, std::string(kPrefilterPrefix) + "bandpass.box", box, 3);
+  throw_all(v);
+  const BoxSums sums(gray, box / 2);
+  const int64_t n = int64_t(box) * box;
+  return offset_image(gray, [&](int y, int x, int64_t p) { return div_round(n * p - sums.sum(y, x, box), n); });
+}
+
+cv::Mat dob_log(const cv::Mat& gray, int small_box, int large_box, double gain) {
+  check_input(gray, "dob");
+  std::vector<std::string> v;
+  check_dob(v, kPrefilterPrefix, small_box, large_box, gain);
+  throw_all(v);
+  const BoxSums sums(gray, large_box / 2);
+  const int64_t ns = int64_t(small_box) * small_box, nl = int64_t(large_box) * large_box;
+  const double scale = gain / static_cast<double>(ns * nl);
+  return offset_image(gray, [&](int y, int x, int64_t) {
+    // Exact integer numerator: a constant image (or a constant offset) cancels to 0.
+    const int64_t d = sums.sum(y, x, small_box) * nl - sums.sum(y, x, large_box) * ns;
+    return static_cast<int64_t>(std::floor(static_cast<double>(d) * scale + 0.5));
+  });
+}
+
+cv::Mat gamma_correct(const cv::Mat& gray, double gamma) {
+  check_input(gray, "gamma");
+  std::vector<std::string> v;
+  check_gamma(v, kPrefilterPrefix, gamma);
+  throw_all(v);
+  const double m = max_of(gray);
+  return lut_of(gray, [&](int x) { return static_cast<int>(std::floor(m * std::pow(x / m, gamma) + 0.5)); });
+}
+
+const std::vector<PrefilterStep>& prefilter_steps() {
+  static const std::vector<PrefilterStep> steps = {
+      {"stretch", "Per-frame percentile contrast stretch: stretch.low % -> 0, stretch.high % -> max",
+       [](const PrefilterOptions& o) { return o.stretch_enable; },
+       [](const cv::Mat& g, const PrefilterOptions& o) { return percentile_stretch(g, o.stretch_low, o.stretch_high); }},
+      {"bandpass", "Subtract the mean over a bandpass.box square (removes left/right intensity offsets)",
+       [](const PrefilterOptions& o) { return o.bandpass_enable; },
+       [](const cv::Mat& g, const PrefilterOptions& o) { return band_pass(g, o.bandpass_box); }},
+      {"dob", "Laplacian-of-Gaussian enhancement: gain * (small box mean - large box mean)",
+       [](const PrefilterOptions& o) { return o.dob_enable; },
+       [](const cv::Mat& g, const PrefilterOptions& o) { return dob_log(g, o.dob_small, o.dob_large, o.dob_gain); }},
+      {"gamma", "Gamma correction: max * (in / max)^gamma.value",
+       [](const PrefilterOptions& o) { return o.gamma_enable; },
+       [](const cv::Mat& g, const PrefilterOptions& o) { return gamma_correct(g, o.gamma_value); }},
+  };
+  return steps;
+}
+
+std::vector<std::string> enabled_steps(const PrefilterOptions& options) {
+  std::vector<std::string> names;
+  for (const auto& s : prefilter_steps())
+    if (s.enabled(options)) names.push_back(s.name);
+  return names;
+}
+
+cv::Mat apply_prefilters(const cv::Mat& gray, const PrefilterOptions& options) {
+  check_input(gray, "input");
+  throw_all(options.violations());
+  cv::Mat out = gray;
+  for (const auto& s : prefilter_steps())
+    if (s.enabled(options)) out = s.apply(out, options);
+  return out;
+}
+
+}  // namespace noctua::stereo

@@ -1,0 +1,77 @@
+#pragma once
+// Inner loops of semi-global matching (sgm_matcher.hpp), in a portable build
+// (sgm_kernels.cpp) and an AVX2 build (sgm_kernels_avx2.cpp, 16 x uint16 lanes over
+// disparities). Both produce the same bits for the same inputs; tests compare them.
+//
+// Layout. A cost or aggregated row holds `width` pixels of `dp` disparity slots
+// each (pixel-major, slot k = disparity dmin + k). dp is the number of disparities
+// rounded up to a multiple of kLanes; slots past the range (and (x, d) pairs whose
+// right pixel x - d is outside the image) carry kInvalidCost.
+//
+// Path recurrence (Hirschmüller 2008), for one direction r and pixel p with
+// predecessor q = p - r:
+//   L(p, k) = C(p, k) + min(L(q, k), L(q, k-1) + P1, L(q, k+1) + P1, min_j L(q, j) + P2)
+//             - min_j L(q, j)
+// with L(q, -1) = L(q, dp) = infinity and L(p, k) = C(p, k) where p has no
+// predecessor. Then 0 <= L <= C + P2, so with C <= 255 and P2 <= 8000 an L fits 16
+// bits; sums over paths saturate at 65535 (only invalid slots can reach it).
+#include <cstdint>
+
+namespace noctua::stereo::sgm {
+
+constexpr int kLanes = 16;            // uint16 lanes of one AVX2 register
+constexpr int kGuard = kLanes;        // readable uint16 slots before and after an L line
+constexpr uint8_t kInvalidCost = 255;
+
+// One aggregation direction, as seen from the line (image row) being computed.
+struct LineDir {
+  int dx = 0;                          // predecessor of x is x + dx on the previous line
+  const uint16_t* prev = nullptr;      // previous line's L, width x dp; nullptr: first line
+  const uint16_t* prev_min = nullptr;  // per x: min over slots of prev
+  uint16_t* cur = nullptr;             // this line's L, width x dp
+  uint16_t* cur_min = nullptr;         // per x: min over slots of cur
+  const uint16_t* p2 = nullptr;        // per x: P2 of the step into x (adaptive P2 applied)
+};
+
+struct Kernels {
+  const char* name;
+  // out[x * dp + k] = popcount(left[x] ^ right[x - dmin - k]), kInvalidCost where
+  // k >= ndisp or x - dmin - k is outside [0, width).
+  void (*census_cost)(const uint64_t* left, const uint64_t* right, int width, int dmin,
+                      int ndisp, int dp, uint8_t* out);
+  // Same slots with min(|left - right| >> shift, 254) (254 keeps 255 for invalid
+  // pairs distinguishable in a dump; it never matters for matching).
+  void (*sad_cost_8u)(const uint8_t* left, const uint8_t* right, int width, int dmin, int ndisp,
+                      int dp, int shift, uint8_t* out);
+  void (*sad_cost_16u)(const uint16_t* left, const uint16_t* right, int width, int dmin,
+                       int ndisp, int dp, int shift, uint8_t* out);
+  // Left-to-right and right-to-left paths of one row: sum = L_lr + L_rl.
+  // p2_lr[x], p2_rl[x]: P2 of the step into x from x - 1 and from x + 1.
+  // scratch: 2 * (dp + 2 * kGuard) uint16, 32-byte aligned.
+  void (*horizontal)(const uint8_t* cost, int width, int dp, uint16_t p1, const uint16_t* p2_lr,
+                     const uint16_t* p2_rl, uint16_t* scratch, uint16_t* sum);
+  // One line step of ndirs (1..3) directions for pixels [x0, x1) of a row:
+  // writes dirs[i].cur / cur_min there and adds each L into sum (saturating).
+  // zeros: dp + 2 * kGuard zero slots (the predecessor of a path start).
+  void (*line)(const uint8_t* cost, int width, int x0, int x1, int dp, uint16_t p1,
+               const LineDir* dirs, int ndirs, const uint16_t* zeros, uint16_t* sum);
+  // Winner-take-all of the left view for pixels [x0, x1), over the slots k whose
+  // right pixel x - dmin - k lies in the image and k < ndisp: best_k (smallest k
+  // among equal costs, -1 when no slot is valid), best cost and second cost = min
+  // over valid k with |k - best_k| > 1 (65535 when none).
+  void (*wta)(const uint16_t* sum, int width, int x0, int x1, int dp, int dmin, int ndisp,
+              int32_t* best_k, uint16_t* best, uint16_t* second);
+  // Winner-take-all of the right view from the same sums, for right pixels
+  // [xr0, xr1): best_k = argmin over k of sum(xr + dmin + k, k) (smallest k on
+  // ties, -1 when no slot is valid).
+  void (*right_wta)(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmin,
+                    int ndisp, int32_t* best_k);
+};
+
+const Kernels& scalar_kernels();
+// nullptr when the AVX2 build is absent.
+const Kernels* avx2_kernels();
+// AVX2 when compiled and the CPU has it (cv::checkHardwareSupport), unless force_scalar.
+const Kernels& select_kernels(bool force_scalar);
+
+}  // namespace noctua::stereo::sgm
