@@ -31,7 +31,13 @@ namespace {
 // A runaway tool (e.g. a parser looping on bad input) is killed when its process
 // group holds more than this much resident memory, so that it fails its test
 // instead of taking the shared CI machine's memory. Real runs here stay under 200 MiB.
+// The tools run instrumented in the sanitizer build too (the flags apply to the
+// whole tree), where shadow memory multiplies the resident size.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr long kMaxResidentBytes = 4096L << 20;
+#else
 constexpr long kMaxResidentBytes = 512L << 20;
+#endif
 
 // Resident bytes of every process in process group `pgrp`.
 long group_resident_bytes(pid_t pgrp) {
@@ -131,7 +137,7 @@ RunResult run(const std::vector<std::string>& argv, const std::string& stdin_pat
     std::string why;
     if (std::chrono::steady_clock::now() > deadline)
       why = "did not finish within " + std::to_string(timeout_s) + " s";
-    if (polls % 20 == 0 && group_resident_bytes(pid) > kMaxResidentBytes) why = "used more than 512 MiB of memory";
+    if (polls % 20 == 0 && group_resident_bytes(pid) > kMaxResidentBytes) why = "used more than " + std::to_string(kMaxResidentBytes >> 20) + " MiB of memory";
     if (!why.empty()) {
       ::kill(-pid, SIGKILL);
       ::waitpid(pid, &status, 0);

@@ -11,10 +11,17 @@
 
 namespace {
 
+// Sanitizers reserve terabytes of shadow address space and run several times slower.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;
+constexpr unsigned kWatchdogSeconds = 30;
+#else
+constexpr bool kSanitized = false;
 constexpr unsigned kWatchdogSeconds = 5;
+#endif
 
 void on_alarm(int) {
-  static const char msg[] = "\n*** test watchdog: the test ran longer than 5 s, aborting\n";
+  static const char msg[] = "\n*** test watchdog: the test ran too long, aborting\n";
   ssize_t ignored = ::write(STDERR_FILENO, msg, sizeof msg - 1);
   (void)ignored;
   ::_exit(1);
@@ -28,7 +35,7 @@ class Watchdog : public ::testing::EmptyTestEventListener {
 const bool kGuarded = [] {
   constexpr rlim_t kLimit = rlim_t{3} << 30;  // 3 GiB of address space
   rlimit r{};
-  if (getrlimit(RLIMIT_AS, &r) == 0 && (r.rlim_cur == RLIM_INFINITY || r.rlim_cur > kLimit)) {
+  if (!kSanitized && getrlimit(RLIMIT_AS, &r) == 0 && (r.rlim_cur == RLIM_INFINITY || r.rlim_cur > kLimit)) {
     r.rlim_cur = kLimit;
     setrlimit(RLIMIT_AS, &r);
   }

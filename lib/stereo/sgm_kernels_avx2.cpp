@@ -1,0 +1,285 @@
+// AVX2 build of sgm_kernels.hpp (compiled with -mavx2 -mfma -mbmi2; chosen at run
+// time). Every function computes exactly what its portable twin in
+// sgm_kernels.cpp computes; only the order of independent operations differs.
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <vector>
+
+#include "stereo/sgm_kernels.hpp"
+
+namespace noctua::stereo::sgm {
+namespace {
+
+inline void left_slots(int x, int width, int dmin, int ndisp, int& lo, int& hi) {
+  lo = std::max(0, x - dmin - (width - 1));
+  hi = std::min(ndisp - 1, x - dmin);
+}
+
+inline uint16_t hmin16(__m256i v) {
+  const __m128i m = _mm_min_epu16(_mm256_castsi256_si128(v), _mm256_extracti128_si256(v, 1));
+  return static_cast<uint16_t>(_mm_extract_epi16(_mm_minpos_epu16(m), 0));
+}
+
+void census_cost(const uint64_t* left, const uint64_t* right, int width, int dmin, int ndisp,
+                 int dp, uint8_t* out) {
+  for (int x = 0; x < width; ++x) {
+    uint8_t* o = out + static_cast<size_t>(x) * dp;
+    int lo, hi;
+    left_slots(x, width, dmin, ndisp, lo, hi);
+    if (lo > hi) {
+      std::fill(o, o + dp, kInvalidCost);
+      continue;
+    }
+    std::fill(o, o + lo, kInvalidCost);
+    const uint64_t l = left[x];
+    const uint64_t* r = right + (x - dmin);  // r[-k] is the right pixel of slot k
+    for (int k = lo; k <= hi; ++k) o[k] = static_cast<uint8_t>(_mm_popcnt_u64(l ^ r[-k]));
+    std::fill(o + hi + 1, o + dp, kInvalidCost);
+  }
+}
+
+// |l - r| >> shift, at most 254, for 16 slots whose right pixels are rrev[j .. j+15]
+// (the right row reversed, so that increasing slots read increasing addresses).
+inline __m128i sad16(const uint8_t* l, const uint8_t* rrev, __m128i vl, int shift) {
+  const __m128i r = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rrev));
+  __m256i d = _mm256_cvtepu8_epi16(_mm_or_si128(_mm_subs_epu8(vl, r), _mm_subs_epu8(r, vl)));
+  d = _mm256_srl_epi16(d, _mm_cvtsi32_si128(shift));
+  d = _mm256_min_epu16(d, _mm256_set1_epi16(254));
+  const __m128i p = _mm_packus_epi16(_mm256_castsi256_si128(d), _mm256_extracti128_si256(d, 1));
+  (void)l;
+  return p;
+}
+
+inline __m128i sad16(const uint16_t*, const uint16_t* rrev, __m256i vl, int shift) {
+  const __m256i r = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(rrev));
+  __m256i d = _mm256_or_si256(_mm256_subs_epu16(vl, r), _mm256_subs_epu16(r, vl));
+  d = _mm256_srl_epi16(d, _mm_cvtsi32_si128(shift));
+  d = _mm256_min_epu16(d, _mm256_set1_epi16(254));
+  return _mm_packus_epi16(_mm256_castsi256_si128(d), _mm256_extracti128_si256(d, 1));
+}
+
+template <class T>
+void sad_cost(const T* left, const T* right, int width, int dmin, int ndisp, int dp, int shift,
+              uint8_t* out) {
+  std::vector<T> rrev(width);
+  for (int j = 0; j < width; ++j) rrev[j] = right[width - 1 - j];
+  for (int x = 0; x < width; ++x) {
+    uint8_t* o = out + static_cast<size_t>(x) * dp;
+    std::fill(o, o + dp, kInvalidCost);
+    int lo, hi;
+    left_slots(x, width, dmin, ndisp, lo, hi);
+    // Right pixel of slot k: x - dmin - k = width - 1 - j, j = width - 1 - x + dmin + k.
+    const T* rr = rrev.data() + (width - 1 - x + dmin);
+    int k = lo;
+    if constexpr (sizeof(T) == 1) {
+      const __m128i vl = _mm_set1_epi8(static_cast<char>(left[x]));
+      for (; k + 16 <= hi + 1; k += 16)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(o + k), sad16(left, rr + k, vl, shift));
+    } else {
+      const __m256i vl = _mm256_set1_epi16(static_cast<short>(left[x]));
+      for (; k + 16 <= hi + 1; k += 16)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(o + k), sad16(left, rr + k, vl, shift));
+    }
+    for (; k <= hi; ++k) {
+      const int diff = std::abs(int(left[x]) - int(rr[k])) >> shift;
+      o[k] = static_cast<uint8_t>(std::min(diff, 254));
+    }
+  }
+}
+
+void sad_cost_8u(const uint8_t* l, const uint8_t* r, int w, int dmin, int n, int dp, int s, uint8_t* o) {
+  sad_cost(l, r, w, dmin, n, dp, s, o);
+}
+void sad_cost_16u(const uint16_t* l, const uint16_t* r, int w, int dmin, int n, int dp, int s, uint8_t* o) {
+  sad_cost(l, r, w, dmin, n, dp, s, o);
+}
+
+// One direction at one pixel, as in the portable step(); adds into sum.
+struct Dir {
+  const uint16_t* prev;
+  __m256i prev_min, jump, mins;
+  uint16_t* cur;
+};
+
+template <int N, bool kInitSum>
+inline void step_pixel(const uint8_t* c, int dp, __m256i vp1, Dir* d, uint16_t* s) {
+  const __m256i first = _mm256_setr_epi16(-1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m256i last = _mm256_setr_epi16(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, -1);
+  for (int k = 0; k < dp; k += kLanes) {
+    const __m256i mlo = k == 0 ? first : _mm256_setzero_si256();
+    const __m256i mhi = k + kLanes == dp ? last : _mm256_setzero_si256();
+    const __m256i vc = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + k)));
+    __m256i vs = kInitSum ? _mm256_setzero_si256()
+                          : _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + k));
+    for (int i = 0; i < N; ++i) {
+      const uint16_t* p = d[i].prev + k;
+      const __m256i lp = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+      const __m256i lm = _mm256_or_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p - 1)), mlo);
+      const __m256i lu = _mm256_or_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 1)), mhi);
+      const __m256i t = _mm256_min_epu16(_mm256_min_epu16(lp, d[i].jump),
+                                         _mm256_min_epu16(_mm256_adds_epu16(lm, vp1), _mm256_adds_epu16(lu, vp1)));
+      const __m256i v = _mm256_add_epi16(vc, _mm256_sub_epi16(t, d[i].prev_min));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(d[i].cur + k), v);
+      d[i].mins = _mm256_min_epu16(d[i].mins, v);
+      vs = _mm256_adds_epu16(vs, v);
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s + k), vs);
+  }
+}
+
+inline void set_dir(Dir& d, const uint16_t* prev, uint16_t prev_min, uint16_t p2, uint16_t* cur) {
+  d.prev = prev;
+  d.prev_min = _mm256_set1_epi16(static_cast<short>(prev_min));
+  d.jump = _mm256_set1_epi16(static_cast<short>(std::min<uint32_t>(uint32_t(prev_min) + p2, 0xFFFF)));
+  d.mins = _mm256_set1_epi16(-1);
+  d.cur = cur;
+}
+
+void horizontal(const uint8_t* cost, int width, int dp, uint16_t p1, const uint16_t* p2_lr,
+                const uint16_t* p2_rl, uint16_t* scratch, uint16_t* sum) {
+  // A path start is a step from an all-zero predecessor (L = C): the zeros live
+  // in buf[1] before the first step writes it.
+  uint16_t* buf[2] = {scratch + kGuard, scratch + dp + 3 * kGuard};
+  const __m256i vp1 = _mm256_set1_epi16(static_cast<short>(p1));
+  for (int pass = 0; pass < 2; ++pass) {
+    std::fill(buf[1], buf[1] + dp, uint16_t{0});
+    uint16_t prev_min = 0, p2 = 0;
+    for (int i = 0; i < width; ++i) {
+      const int x = pass == 0 ? i : width - 1 - i;
+      Dir d;
+      if (i > 0) p2 = pass == 0 ? p2_lr[x] : p2_rl[x];
+      set_dir(d, buf[(i + 1) & 1], prev_min, p2, buf[i & 1]);
+      const size_t off = static_cast<size_t>(x) * dp;
+      if (pass == 0) step_pixel<1, true>(cost + off, dp, vp1, &d, sum + off);
+      else step_pixel<1, false>(cost + off, dp, vp1, &d, sum + off);
+      prev_min = hmin16(d.mins);
+    }
+  }
+}
+
+template <int N>
+void line_n(const uint8_t* cost, int width, int x0, int x1, int dp, uint16_t p1, const LineDir* dirs,
+            const uint16_t* zeros, uint16_t* sum) {
+  const __m256i vp1 = _mm256_set1_epi16(static_cast<short>(p1));
+  for (int x = x0; x < x1; ++x) {
+    Dir d[N];
+    for (int i = 0; i < N; ++i) {
+      const LineDir& ld = dirs[i];
+      const int px = x + ld.dx;
+      const bool start = !ld.prev || px < 0 || px >= width;
+      set_dir(d[i], start ? zeros + kGuard : ld.prev + static_cast<size_t>(px) * dp,
+              start ? 0 : ld.prev_min[px], ld.p2[x], ld.cur + static_cast<size_t>(x) * dp);
+    }
+    const size_t off = static_cast<size_t>(x) * dp;
+    step_pixel<N, false>(cost + off, dp, vp1, d, sum + off);
+    for (int i = 0; i < N; ++i) dirs[i].cur_min[x] = hmin16(d[i].mins);
+  }
+}
+
+void line(const uint8_t* cost, int width, int x0, int x1, int dp, uint16_t p1, const LineDir* dirs,
+          int ndirs, const uint16_t* zeros, uint16_t* sum) {
+  switch (ndirs) {
+    case 1: line_n<1>(cost, width, x0, x1, dp, p1, dirs, zeros, sum); break;
+    case 2: line_n<2>(cost, width, x0, x1, dp, p1, dirs, zeros, sum); break;
+    case 3: line_n<3>(cost, width, x0, x1, dp, p1, dirs, zeros, sum); break;
+    default: std::abort();
+  }
+}
+
+// Lanes of slots [k, k + 16) outside [lo, hi] (all ones there).
+inline __m256i outside(int k, int lo, int hi) {
+  const __m256i idx = _mm256_add_epi16(_mm256_set1_epi16(static_cast<short>(k)),
+                                       _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+  return _mm256_or_si256(_mm256_cmpgt_epi16(_mm256_set1_epi16(static_cast<short>(lo)), idx),
+                         _mm256_cmpgt_epi16(idx, _mm256_set1_epi16(static_cast<short>(hi))));
+}
+
+void wta(const uint16_t* sum, int width, int x0, int x1, int dp, int dmin, int ndisp,
+         int32_t* best_k, uint16_t* best, uint16_t* second) {
+  for (int x = x0; x < x1; ++x) {
+    const uint16_t* s = sum + static_cast<size_t>(x) * dp;
+    int lo, hi;
+    left_slots(x, width, dmin, ndisp, lo, hi);
+    if (lo > hi) {
+      best_k[x] = -1, best[x] = 0xFFFF, second[x] = 0xFFFF;
+      continue;
+    }
+    const int k0 = lo / kLanes * kLanes;
+    __m256i vmin = _mm256_set1_epi16(-1);
+    for (int k = k0; k <= hi; k += kLanes) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + k));
+      vmin = _mm256_min_epu16(vmin, _mm256_or_si256(v, outside(k, lo, hi)));
+    }
+    const uint16_t bv = hmin16(vmin);
+    const __m256i vb = _mm256_set1_epi16(static_cast<short>(bv));
+    int bk = -1;
+    for (int k = k0; k <= hi && bk < 0; k += kLanes) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + k));
+      const __m256i hit = _mm256_andnot_si256(outside(k, lo, hi), _mm256_cmpeq_epi16(v, vb));
+      const unsigned mask = static_cast<unsigned>(_mm256_movemask_epi8(hit));
+      if (mask) bk = k + static_cast<int>(__builtin_ctz(mask)) / 2;
+    }
+    __m256i vsec = _mm256_set1_epi16(-1);
+    for (int k = k0; k <= hi; k += kLanes) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + k));
+      const __m256i near = _mm256_andnot_si256(outside(k, bk - 1, bk + 1), _mm256_set1_epi16(-1));
+      vsec = _mm256_min_epu16(vsec, _mm256_or_si256(v, _mm256_or_si256(outside(k, lo, hi), near)));
+    }
+    best_k[x] = bk;
+    best[x] = bv;
+    second[x] = hmin16(vsec);
+  }
+}
+
+void right_wta(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmin, int ndisp,
+               int32_t* best_k) {
+  // sum(xr + dmin + k, k) sits at (xr + dmin) * dp + k * (dp + 1): a stride-(dp + 1)
+  // diagonal, read with 32-bit gathers (the high half, the next slot, is masked off).
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i step = _mm256_set1_epi32(dp + 1);
+  const __m256i low16 = _mm256_set1_epi32(0xFFFF);
+  const int* base = reinterpret_cast<const int*>(sum);
+  for (int xr = xr0; xr < xr1; ++xr) {
+    const int lo = std::max(0, -xr - dmin), hi = std::min(ndisp - 1, width - 1 - xr - dmin);
+    if (lo > hi) {
+      best_k[xr] = -1;
+      continue;
+    }
+    const int origin = (xr + dmin) * dp;
+    __m256i bv = _mm256_set1_epi32(0x7FFFFFFF), bk = _mm256_set1_epi32(-1);
+    int k = lo;
+    __m256i vk = _mm256_add_epi32(_mm256_set1_epi32(k), lanes);
+    __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(origin), _mm256_mullo_epi32(vk, step));
+    const __m256i idx_step = _mm256_set1_epi32(8 * (dp + 1));
+    for (; k + 8 <= hi + 1; k += 8) {
+      // Scale 2: the index counts uint16 slots.
+      const __m256i v = _mm256_and_si256(_mm256_i32gather_epi32(base, idx, 2), low16);
+      const __m256i better = _mm256_cmpgt_epi32(bv, v);
+      bv = _mm256_blendv_epi8(bv, v, better);
+      bk = _mm256_blendv_epi8(bk, vk, better);
+      vk = _mm256_add_epi32(vk, _mm256_set1_epi32(8));
+      idx = _mm256_add_epi32(idx, idx_step);
+    }
+    alignas(32) int32_t v8[8], k8[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(v8), bv);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(k8), bk);
+    int best = 0x7FFFFFFF, bestk = -1;
+    for (int i = 0; i < 8; ++i)
+      if (k8[i] >= 0 && (v8[i] < best || (v8[i] == best && k8[i] < bestk))) best = v8[i], bestk = k8[i];
+    for (; k <= hi; ++k) {
+      const int v = sum[static_cast<size_t>(origin) + static_cast<size_t>(k) * (dp + 1)];
+      if (v < best) best = v, bestk = k;
+    }
+    best_k[xr] = bestk;
+  }
+}
+
+const Kernels kAvx2{"avx2", census_cost, sad_cost_8u, sad_cost_16u, horizontal, line, wta, right_wta};
+
+}  // namespace
+
+const Kernels* avx2_kernels() { return &kAvx2; }
+
+}  // namespace noctua::stereo::sgm
