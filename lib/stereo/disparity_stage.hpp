@@ -1,0 +1,47 @@
+#pragma once
+// The disparity stage as one pure function: grey pair -> per pyramid level
+// (block-average pyramid, then the enabled pre-filters) -> matcher -> disparity and
+// confidence. The tool around it only reads, calls this, and writes.
+//
+// Ranges and units: min/max disparity are given in L0 (input) pixels. At level L
+// the matcher searches floor(min / 2^L) .. ceil(max / 2^L) level pixels. Results
+// are in level pixels unless `units_l0` is set, in which case they are multiplied
+// by 2^L (still on the level-L grid); the caller records which in the sidecar.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "stereo/input_conversion.hpp"
+#include "stereo/matcher.hpp"
+#include "stereo/prefilter.hpp"
+
+namespace noctua::stereo {
+
+struct StageOptions {
+  std::vector<int> levels{0};  // pyramid levels to compute, each in [0, 3]
+  bool units_l0 = false;       // report disparities in L0 pixels instead of level pixels
+};
+
+struct LevelOutput {
+  int level = 0;
+  DisparityRange range;  // searched, in level pixels
+  cv::Mat disparity;     // CV_32FC1, NaN invalid
+  cv::Mat confidence;    // CV_32FC1 or empty when the matcher has none
+};
+
+// `left`, `right`: one channel, CV_8U or CV_16U, same size. 16-bit input is mapped
+// to 8 bits with `conv` only when the matcher does not accept 16-bit data.
+std::vector<LevelOutput> compute_disparity_levels(const cv::Mat& left, const cv::Mat& right,
+                                                  const Matcher& matcher, const MatcherInfo& info,
+                                                  const DisparityRange& range_l0,
+                                                  const InputConversion& conv,
+                                                  const PrefilterOptions& prefilter,
+                                                  const StageOptions& stage);
+
+// Level-L search range for an L0 range (see above).
+DisparityRange level_range(const DisparityRange& l0, int level);
+
+// "1,2" -> {1, 2}; each in [0, 3], no duplicates; throws a usage Error naming `key`.
+std::vector<int> parse_levels(const std::string& text, const std::string& key);
+
+}  // namespace noctua::stereo
