@@ -57,6 +57,7 @@ void declare(app::Tool& tool) {
        "Manifest mask scored for the aggregate (frames without it use GT > 0)", std::nullopt, std::nullopt,
        {"nonocc", "all", "disc"}});
   opt({"bad_threshold", OptionType::kDouble, 2.0, "px", "Error shown as bad in error maps", 0.0, 1000.0});
+  opt({"label", OptionType::kString, "", "", "Name prefixed to the summary rows of the stderr table (e.g. the matcher)"});
   opt({"tolerance", OptionType::kString, "", "",
        "Comma-separated METRIC=VALUE regression tolerances (default: every shared metric, 0)"});
   tool.validator([](const OptionSet& o) {
@@ -169,20 +170,25 @@ Scored score(const Item& it, const OptionSet& o) {
   return s;
 }
 
-void print_table(const std::vector<Scored>& rows, const json& agg) {
+void print_table(const std::vector<Scored>& rows, const json& report, const std::string& label) {
+  const json& agg = report["aggregate"];
   auto num = [](const json& m, const char* k) {
     return m.contains(k) && m[k].is_number() ? m[k].get<double>() : std::nan("");
   };
-  std::fprintf(stderr, "%-32s %8s %8s %8s %8s %8s %8s %8s\n", "frame", "bad-1", "bad-2", "invalid", "totbad-2",
-               "avgerr", "D1-all", "density");
+  std::fprintf(stderr, "%-32s %8s %8s %8s %8s %8s %8s %8s %8s\n", "frame", "bad-1", "bad-2", "bad-4", "invalid",
+               "totbad-2", "avgerr", "D1-all", "density");
   auto line = [&](const std::string& id, const json& m) {
-    std::fprintf(stderr, "%-32s %8.2f %8.2f %8.2f %8.2f %8.3f %8.2f %8.2f\n", id.c_str(), num(m, "bad_1.0"),
-                 num(m, "bad_2.0"), num(m, "invalid"), num(m, "totbad_2.0"), num(m, "avgerr"), num(m, "d1_all"),
-                 num(m, "density"));
+    std::fprintf(stderr, "%-32s %8.2f %8.2f %8.2f %8.2f %8.2f %8.3f %8.2f %8.2f\n", id.c_str(), num(m, "bad_1.0"),
+                 num(m, "bad_2.0"), num(m, "bad_4.0"), num(m, "invalid"), num(m, "totbad_2.0"), num(m, "avgerr"),
+                 num(m, "d1_all"), num(m, "density"));
   };
   for (const auto& r : rows)
     if (r.ok) line(r.entry["id"].get<std::string>(), r.entry["metrics"]);
-  line("mean (" + std::to_string(agg.value("n_frames", 0)) + " frames)", agg);
+  const std::string prefix = label.empty() ? "" : label + " ";
+  if (report.contains("by_family"))
+    for (auto& [family, a] : report["by_family"].items())
+      line(prefix + family + " (" + std::to_string(a.value("n_frames", 0)) + ")", a);
+  line(prefix + "mean (" + std::to_string(agg.value("n_frames", 0)) + " frames)", agg);
 }
 
 int run(int argc, char** argv) {
@@ -256,7 +262,7 @@ int run(int argc, char** argv) {
               {"frames", frames}, {"failed", failed}, {"aggregate", eval::aggregate(ok)}};
   if (by_family.size() > 1)
     for (const auto& [fam, list] : by_family) report["by_family"][fam] = eval::aggregate(list);
-  print_table(rows, report["aggregate"]);
+  print_table(rows, report, o.get_string("label"));
 
   int code = failed.empty() ? 0 : static_cast<int>(ExitCode::kSomeFramesFailed);
   if (!o.get_string("baseline").empty()) {
