@@ -1,5 +1,7 @@
 #include "stereo/matcher.hpp"
+#include "stereo/local_matcher.hpp"
 #include "stereo/opencv_matchers.hpp"
+#include "stereo/sgm_matcher.hpp"
 
 namespace noctua::stereo {
 
@@ -7,6 +9,9 @@ const std::vector<MatcherInfo>& matcher_registry() {
   static const std::vector<MatcherInfo> registry = {
       opencv_bm_info(),
       opencv_sgbm_info(),
+      sad_info(),
+      sad5_info(),
+      sgm_info(),
   };
   return registry;
 }

@@ -86,11 +86,12 @@ void argmin_row(const T* cost, int n, int ndisp, int stride, int32_t* best, T* b
     int b = 0;
     for (int k = 1; k < ndisp; ++k)
       if (c[k] < c[b]) b = k;
+    best[j] = b;
+    best_cost[j] = c[b];
+    if (!second_cost) continue;
     T second = none;
     for (int k = 0; k < ndisp; ++k)
       if ((k < b - 1 || k > b + 1) && c[k] < second) second = c[k];
-    best[j] = b;
-    best_cost[j] = c[b];
     second_cost[j] = second;
   }
 }

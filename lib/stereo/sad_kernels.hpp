@@ -43,7 +43,7 @@ template <class T>
 struct CostRowKernels {
   // Per column j < n: best[j] = smallest k < ndisp with the minimum cost,
   // best_cost[j] = that cost, second_cost[j] = minimum over k with |k - best| >= 2
-  // (max of T when there is none).
+  // (max of T when there is none). second_cost == nullptr skips the second search.
   void (*argmin_row)(const T* cost, int n, int ndisp, int stride, int32_t* best, T* best_cost,
                      T* second_cost);
   // Right-view winners from the same row: right pixel q (q = j - k, so

@@ -168,38 +168,63 @@ void combine5(const T* top, const T* mid, const T* bot, T* out, int n, int rx, i
   }
 }
 
+// One pass keeps, per lane, the running minimum and the first vector reaching it;
+// the winner is the smallest index among the lanes holding the overall minimum.
+// The second pass (only when asked) masks the winner and its neighbours with a
+// sliding window of ones: table[t] = max for t in [P-1, P+1].
+// NV > 0: that many vectors per column, kept in registers between the passes.
+template <class T, int NV>
+void argmin_impl(const T* cost, int n, int stride, int32_t* best, T* best_cost, T* second_cost,
+                 const T* table, int P) {
+  using L = Lanes<T>;
+  const int nv = NV > 0 ? NV : stride / L::N;
+  const __m256i iota = L::iota(), step = L::set1(L::N), ones = L::set1(-1);
+  __m256i regs[NV > 0 ? NV : 1];
+  for (int j = 0; j < n; ++j) {
+    const T* c = cost + static_cast<size_t>(j) * stride;
+    auto vec = [&](int v) { return NV > 0 ? regs[v] : ld(c + v * L::N); };
+    if (NV > 0)
+      for (int v = 0; v < nv; ++v) regs[v] = ld(c + v * L::N);
+    __m256i m = vec(0), idx = iota, kv = iota;
+    for (int v = 1; v < nv; ++v) {
+      kv = L::add(kv, step);
+      const __m256i x = vec(v);
+      const __m256i nm = L::min(m, x);
+      idx = _mm256_blendv_epi8(kv, idx, L::eq(nm, m));  // m <= x: the earlier index stays
+      m = nm;
+    }
+    const uint32_t bc = L::hmin(m);
+    const __m256i others = _mm256_xor_si256(L::eq(m, L::set1(static_cast<int>(bc))), ones);
+    const int b = static_cast<int>(L::hmin(_mm256_or_si256(idx, others)));
+    best[j] = b;
+    best_cost[j] = static_cast<T>(bc);
+    if (!second_cost) continue;
+    const T* mask = table + (P - b);
+    __m256i s = ones;
+    for (int v = 0; v < nv; ++v)
+      s = L::min(s, _mm256_or_si256(vec(v), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(mask + v * L::N))));
+    second_cost[j] = static_cast<T>(L::hmin(s));
+  }
+}
+
 template <class T>
 void argmin_row(const T* cost, int n, int ndisp, int stride, int32_t* best, T* best_cost,
                 T* second_cost) {
-  using L = Lanes<T>;
-  const __m256i iota = L::iota(), two = L::set1(2);
-  for (int j = 0; j < n; ++j) {
-    const T* c = cost + static_cast<size_t>(j) * stride;
-    __m256i m = ld(c);
-    for (int k = L::N; k < stride; k += L::N) m = L::min(m, ld(c + k));
-    const uint32_t bc = L::hmin(m);
-    const __m256i bv = L::set1(static_cast<int>(bc));
-    int b = 0;
-    for (int k = 0; k < stride; k += L::N) {
-      const unsigned mask = static_cast<unsigned>(_mm256_movemask_epi8(L::eq(ld(c + k), bv)));
-      if (mask) {
-        b = k + static_cast<int>(__builtin_ctz(mask) / sizeof(T));
-        break;
-      }
-    }
-    // Second best over |k - b| >= 2: lanes with (k - (b - 1)) unsigned <= 2 are
-    // forced to the maximum before the minimum.
-    const __m256i bm1 = L::set1(b - 1);
-    __m256i s = L::set1(-1);
-    for (int k = 0; k < stride; k += L::N) {
-      const __m256i diff = L::sub(L::add(iota, L::set1(k)), bm1);
-      const __m256i near = L::eq(L::min(diff, two), diff);
-      s = L::min(s, _mm256_or_si256(ld(c + k), near));
-    }
-    best[j] = b;
-    best_cost[j] = static_cast<T>(bc);
-    second_cost[j] = static_cast<T>(L::hmin(s));
+  constexpr int N = Lanes<T>::N;
+  const int P = stride + N;
+  T* table = nullptr;
+  if (second_cost) {
+    table = static_cast<T*>(std::aligned_alloc(32, sizeof(T) * 2 * P));
+    for (int t = 0; t < 2 * P; ++t) table[t] = (t >= P - 1 && t <= P + 1) ? static_cast<T>(~T(0)) : T(0);
   }
+  switch (stride / N) {
+    case 1: argmin_impl<T, 1>(cost, n, stride, best, best_cost, second_cost, table, P); break;
+    case 2: argmin_impl<T, 2>(cost, n, stride, best, best_cost, second_cost, table, P); break;
+    case 3: argmin_impl<T, 3>(cost, n, stride, best, best_cost, second_cost, table, P); break;
+    case 4: argmin_impl<T, 4>(cost, n, stride, best, best_cost, second_cost, table, P); break;
+    default: argmin_impl<T, 0>(cost, n, stride, best, best_cost, second_cost, table, P); break;
+  }
+  std::free(table);
 }
 
 // Lanes shifted up by one: lane 0 <- top lane of `lower`, lane i <- cur lane i-1.
@@ -213,7 +238,7 @@ inline __m256i shift_in(__m256i cur, __m256i lower) {
 // running minimum (cost, k) of right pixel q = j - k; lane ndisp-1 is then complete.
 // NV > 0: that many vectors in registers; NV == 0: stride / N vectors in memory.
 template <class T, int NV>
-void right_impl(const T* cost, int n, int ndisp, int stride, int32_t* right_best, __m256i* mem) {
+void right_impl(const T* cost, int n, int ndisp, int stride, int32_t* right_best, __m256i* mem, T* top_out) {
   using L = Lanes<T>;
   const int nv = NV > 0 ? NV : stride / L::N;
   __m256i regs[NV > 0 ? 2 * NV : 1];
@@ -225,7 +250,6 @@ void right_impl(const T* cost, int n, int ndisp, int stride, int32_t* right_best
     I[v] = none;
   }
   const int top = ndisp - 1, top_v = top / L::N, top_lane = top % L::N;
-  alignas(32) T lanes[32 / sizeof(T)];
   for (int j = 0; j < n; ++j) {
     const T* c = cost + static_cast<size_t>(j) * stride;
     for (int v = nv - 1; v >= 0; --v) {
@@ -237,32 +261,37 @@ void right_impl(const T* cost, int n, int ndisp, int stride, int32_t* right_best
       C[v] = m;
       I[v] = _mm256_blendv_epi8(L::add(L::iota(), L::set1(v * L::N)), si, keep);
     }
-    st(lanes, I[top_v]);
-    right_best[j] = static_cast<int32_t>(lanes[top_lane]);
+    // Whole vector out now, the lane read later: no store-to-load stall per column.
+    st(top_out + static_cast<size_t>(j) * L::N, I[top_v]);
   }
+  for (int j = 0; j < n; ++j) right_best[j] = static_cast<int32_t>(top_out[static_cast<size_t>(j) * L::N + top_lane]);
   // Pixels q = n-1-k for k < ndisp-1 have had every candidate.
   for (int v = 0; v <= top_v; ++v) {
-    st(lanes, I[v]);
+    st(top_out, I[v]);
     for (int i = 0; i < L::N; ++i) {
       const int k = v * L::N + i;
-      if (k < top) right_best[n + ndisp - 2 - k] = static_cast<int32_t>(lanes[i]);
+      if (k < top) right_best[n + ndisp - 2 - k] = static_cast<int32_t>(top_out[i]);
     }
   }
 }
 
 template <class T>
 void right_argmin_row(const T* cost, int n, int ndisp, int stride, int32_t* right_best) {
-  switch (stride / Lanes<T>::N) {
-    case 1: return right_impl<T, 1>(cost, n, ndisp, stride, right_best, nullptr);
-    case 2: return right_impl<T, 2>(cost, n, ndisp, stride, right_best, nullptr);
-    case 3: return right_impl<T, 3>(cost, n, ndisp, stride, right_best, nullptr);
-    case 4: return right_impl<T, 4>(cost, n, ndisp, stride, right_best, nullptr);
-    default: break;
+  constexpr int N = Lanes<T>::N;
+  const int nv = stride / N;
+  T* out = static_cast<T*>(std::aligned_alloc(32, sizeof(T) * N * (static_cast<size_t>(n) + 1)));
+  switch (nv) {
+    case 1: right_impl<T, 1>(cost, n, ndisp, stride, right_best, nullptr, out); break;
+    case 2: right_impl<T, 2>(cost, n, ndisp, stride, right_best, nullptr, out); break;
+    case 3: right_impl<T, 3>(cost, n, ndisp, stride, right_best, nullptr, out); break;
+    case 4: right_impl<T, 4>(cost, n, ndisp, stride, right_best, nullptr, out); break;
+    default: {
+      void* mem = std::aligned_alloc(32, 2 * static_cast<size_t>(nv) * sizeof(__m256i));
+      right_impl<T, 0>(cost, n, ndisp, stride, right_best, static_cast<__m256i*>(mem), out);
+      std::free(mem);
+    }
   }
-  const size_t bytes = 2 * static_cast<size_t>(stride / Lanes<T>::N) * sizeof(__m256i);
-  void* mem = std::aligned_alloc(32, bytes);
-  right_impl<T, 0>(cost, n, ndisp, stride, right_best, static_cast<__m256i*>(mem));
-  std::free(mem);
+  std::free(out);
 }
 
 }  // namespace

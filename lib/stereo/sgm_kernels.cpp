@@ -142,10 +142,11 @@ void right_wta(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmi
   for (int xr = xr0; xr < xr1; ++xr) {
     // Left pixel x = xr + dmin + k must be inside the image.
     const int lo = std::max(0, -xr - dmin), hi = std::min(ndisp - 1, width - 1 - xr - dmin);
+    // Costs above 32766 compare equal (only invalid slots get there), as in AVX2.
     int bk = -1;
-    uint32_t bv = 0x10000;
+    uint32_t bv = 0x7FFF;
     for (int k = lo; k <= hi; ++k) {
-      const uint16_t v = sum[static_cast<size_t>(xr + dmin + k) * dp + k];
+      const uint32_t v = std::min<uint32_t>(sum[static_cast<size_t>(xr + dmin + k) * dp + k], 0x7FFE);
       if (v < bv) bv = v, bk = k;
     }
     best_k[xr] = bk;

@@ -63,7 +63,7 @@ struct Kernels {
               int32_t* best_k, uint16_t* best, uint16_t* second);
   // Winner-take-all of the right view from the same sums, for right pixels
   // [xr0, xr1): best_k = argmin over k of sum(xr + dmin + k, k) (smallest k on
-  // ties, -1 when no slot is valid).
+  // ties, -1 when no slot is valid; sums above 32766 compare equal).
   void (*right_wta)(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmin,
                     int ndisp, int32_t* best_k);
 };

@@ -235,45 +235,37 @@ void wta(const uint16_t* sum, int width, int x0, int x1, int dp, int dmin, int n
 
 void right_wta(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmin, int ndisp,
                int32_t* best_k) {
-  // sum(xr + dmin + k, k) sits at (xr + dmin) * dp + k * (dp + 1): a stride-(dp + 1)
-  // diagonal, read with 32-bit gathers (the high half, the next slot, is masked off).
-  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i step = _mm256_set1_epi32(dp + 1);
-  const __m256i low16 = _mm256_set1_epi32(0xFFFF);
-  const int* base = reinterpret_cast<const int*>(sum);
-  for (int xr = xr0; xr < xr1; ++xr) {
-    const int lo = std::max(0, -xr - dmin), hi = std::min(ndisp - 1, width - 1 - xr - dmin);
-    if (lo > hi) {
-      best_k[xr] = -1;
-      continue;
+  // Scan the left pixels x once; slot k of x belongs to right pixel xr = x - dmin - k.
+  // Right pixels are kept in reversed order, j = xr1 - 1 - xr = (xr1 - 1 - x + dmin) + k,
+  // so that consecutive slots update consecutive entries.
+  const int n = xr1 - xr0;
+  if (n <= 0) return;
+  std::vector<int16_t> rb(n + 2 * kLanes, 0x7FFF), rk(n + 2 * kLanes, -1);
+  int16_t* b = rb.data() + kLanes;
+  int16_t* kk = rk.data() + kLanes;
+  const __m256i cap = _mm256_set1_epi16(0x7FFE), none = _mm256_set1_epi16(0x7FFF);
+  const __m256i lanes = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const int xa = std::max(0, xr0 + dmin), xb = std::min(width - 1, xr1 - 1 + dmin + ndisp - 1);
+  for (int x = xa; x <= xb; ++x) {
+    const int klo = std::max(0, x - dmin - (xr1 - 1)), khi = std::min(ndisp - 1, x - dmin - xr0);
+    if (klo > khi) continue;
+    const uint16_t* s = sum + static_cast<size_t>(x) * dp;
+    const int jbase = xr1 - 1 - x + dmin;
+    for (int k = klo / kLanes * kLanes; k <= khi; k += kLanes) {
+      const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + k));
+      const __m256i c = _mm256_or_si256(_mm256_andnot_si256(outside(k, klo, khi), _mm256_min_epu16(v, cap)),
+                                        _mm256_and_si256(outside(k, klo, khi), none));
+      int16_t* pb = b + jbase + k;
+      int16_t* pk = kk + jbase + k;
+      const __m256i old = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pb));
+      const __m256i better = _mm256_cmpgt_epi16(old, c);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(pb), _mm256_min_epi16(old, c));
+      const __m256i ok = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pk));
+      const __m256i kv = _mm256_add_epi16(_mm256_set1_epi16(static_cast<short>(k)), lanes);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(pk), _mm256_blendv_epi8(ok, kv, better));
     }
-    const int origin = (xr + dmin) * dp;
-    __m256i bv = _mm256_set1_epi32(0x7FFFFFFF), bk = _mm256_set1_epi32(-1);
-    int k = lo;
-    __m256i vk = _mm256_add_epi32(_mm256_set1_epi32(k), lanes);
-    __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(origin), _mm256_mullo_epi32(vk, step));
-    const __m256i idx_step = _mm256_set1_epi32(8 * (dp + 1));
-    for (; k + 8 <= hi + 1; k += 8) {
-      // Scale 2: the index counts uint16 slots.
-      const __m256i v = _mm256_and_si256(_mm256_i32gather_epi32(base, idx, 2), low16);
-      const __m256i better = _mm256_cmpgt_epi32(bv, v);
-      bv = _mm256_blendv_epi8(bv, v, better);
-      bk = _mm256_blendv_epi8(bk, vk, better);
-      vk = _mm256_add_epi32(vk, _mm256_set1_epi32(8));
-      idx = _mm256_add_epi32(idx, idx_step);
-    }
-    alignas(32) int32_t v8[8], k8[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(v8), bv);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(k8), bk);
-    int best = 0x7FFFFFFF, bestk = -1;
-    for (int i = 0; i < 8; ++i)
-      if (k8[i] >= 0 && (v8[i] < best || (v8[i] == best && k8[i] < bestk))) best = v8[i], bestk = k8[i];
-    for (; k <= hi; ++k) {
-      const int v = sum[static_cast<size_t>(origin) + static_cast<size_t>(k) * (dp + 1)];
-      if (v < best) best = v, bestk = k;
-    }
-    best_k[xr] = bestk;
   }
+  for (int xr = xr0; xr < xr1; ++xr) best_k[xr] = kk[xr1 - 1 - xr];
 }
 
 const Kernels kAvx2{"avx2", census_cost, sad_cost_8u, sad_cost_16u, horizontal, line, wta, right_wta};

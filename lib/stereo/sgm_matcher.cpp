@@ -25,8 +25,9 @@ using sgm::kLanes;
 constexpr const char* kStage = "sgm";
 constexpr int kRowBlock = 4;       // rows per task of the horizontal pass
 constexpr int kColumnChunk = 64;   // columns per task of the vertical/diagonal passes
-constexpr int kRightChunk = 128;   // right pixels per task of the right-view WTA
+constexpr int kRightChunk = 256;   // right pixels per task of the right-view WTA
 constexpr int kMaxDisparities = 16384;
+constexpr int kFitRadius = 2;     // 5 x 1 window of the sub-pixel fit (this row: in cache)
 
 // Zero-initialised, 64-byte aligned; large blocks ask for transparent huge pages,
 // which saves most of the page faults of first touching a volume.
@@ -105,12 +106,18 @@ inline uint16_t adapt_p2(int p1, int p2, bool adaptive, int di) {
   return static_cast<uint16_t>(std::max(p1 + 1, p2 / (std::abs(di) + 1)));
 }
 
-float subpixel_offset(const std::string& mode, int sm, int s0, int sp) {
+enum class Fit { kNone, kParabolic, kEquiangular };
+
+Fit fit_of(const std::string& mode) {
+  return mode == "parabolic" ? Fit::kParabolic : mode == "equiangular" ? Fit::kEquiangular : Fit::kNone;
+}
+
+float subpixel_offset(Fit fit, int sm, int s0, int sp) {
   float off = 0;
-  if (mode == "parabolic") {
+  if (fit == Fit::kParabolic) {
     const int den = sm + sp - 2 * s0;
     if (den > 0) off = float(sm - sp) / float(2 * den);
-  } else if (mode == "equiangular") {
+  } else if (fit == Fit::kEquiangular) {
     const int den = std::max(sm - s0, sp - s0);
     if (den > 0) off = float(sm - sp) / float(2 * den);
   }
@@ -169,6 +176,7 @@ void SgmMatcher::run_stripe(Context& c, int y0, int y1, int out0, int out1) cons
   uint16_t* sum = ws.sum.data();
   const uint16_t p1 = static_cast<uint16_t>(o_.P1);
   const bool adaptive = o_.adaptive_p2;
+  const Fit fit = fit_of(o_.subpixel);
   auto intensity = [&](int y, int x) { return c.intensity.ptr<int32_t>(y)[x]; };
 
   // Pass 1, parallel over fixed row blocks: cost and the two horizontal paths.
@@ -258,8 +266,24 @@ void SgmMatcher::run_stripe(Context& c, int y0, int y1, int out0, int out1) cons
             continue;
           }
           const int lo = std::max(0, x - c.dmin - (W - 1)), hi = std::min(c.D - 1, x - c.dmin);
-          const uint16_t* s = srow + size_t(x) * dp;
-          const float off = (k > lo && k < hi) ? subpixel_offset(o_.subpixel, s[k - 1], s[k], s[k + 1]) : 0.f;
+          float off = 0.f;
+          if (k > lo && k < hi && fit != Fit::kNone) {
+            // Near its minimum S is shaped by the centre pixel's cost plus a V of
+            // slope paths * P1 (a path switches to the neighbouring disparity for
+            // P1), which pulls fits towards the integer. The raw cost summed over a
+            // window has no such V and less noise; S is the fallback where the
+            // window sum has no minimum at k.
+            int cm = 0, c0 = 0, cp = 0;
+            const int wx0 = std::max(0, x - kFitRadius), wx1 = std::min(W - 1, x + kFitRadius);
+            const uint8_t* cc = cost + r * row_slots + k;
+            for (int wx = wx0; wx <= wx1; ++wx) {
+              const uint8_t* q = cc + size_t(wx) * dp;
+              cm += q[-1], c0 += q[0], cp += q[1];
+            }
+            const uint16_t* s = srow + size_t(x) * dp;
+            off = (c0 <= cm && c0 <= cp) ? subpixel_offset(fit, cm, c0, cp)
+                                         : subpixel_offset(fit, s[k - 1], s[k], s[k + 1]);
+          }
           disp[x] = float(c.dmin + k) + off;
           conf[x] = (s2 == 0xFFFF || s2 == 0) ? 0.f : 1.f - float(s1) / float(s2);
         }

@@ -24,8 +24,12 @@
 //  4. Left-right check from the same aggregated volume: the right view's
 //     disparity at x_r is argmin_d S(x_r + d, d); a left disparity d at x is kept
 //     when |d_R(x - d) - d| <= lr_max_diff (negative = off).
-//  5. Sub-pixel refinement of the integer winner (parabolic or equiangular fit of
-//     S at d - 1, d, d + 1; none at the ends of the range), offset in [-0.5, 0.5].
+//  5. Sub-pixel refinement of the integer winner d (parabolic or equiangular fit,
+//     none at the ends of the range), offset in [-0.5, 0.5]. The fit uses the raw
+//     cost C at d - 1, d, d + 1 summed over x - 2 .. x + 2 of the pixel's row: near
+//     its minimum S carries a V of slope paths * P1 that locks fits to integers
+//     (measured: 5.3 px read as ~5.15; the window sum: median error 0.05-0.07 px).
+//     Where that window sum has no minimum at d the fit falls back to S.
 //
 // Output: CV_32FC1 disparity in pixels, NaN where invalid. Confidence (CV_32FC1):
 // 1 - S1 / S2 in [0, 1], 0 when no S2 exists, NaN where the disparity is invalid.

@@ -33,10 +33,12 @@ struct Scored {
 };
 
 // Runs disparity + evaluate for one matcher over a manifest; returns the report.
-Scored score(const std::string& manifest, const std::string& matcher, const std::string& tag) {
+// `config` is relative to configs/.
+Scored score(const std::string& manifest, const std::string& matcher, const std::string& tag,
+             const std::string& config = "opencv-reference.json") {
   fs::path out = fs::temp_directory_path() / ("noctua-regression-" + tag + "-" + std::to_string(::getpid()));
   fs::remove_all(out);
-  std::string cfg = std::string(NOCTUA_SOURCE_DIR) + "/configs/opencv-reference.json";
+  std::string cfg = std::string(NOCTUA_SOURCE_DIR) + "/configs/" + config;
   std::string cmd = tool("noctua-disparity") + " --config " + cfg + " --matcher " + matcher + " --manifest " +
                     manifest + " --out " + (out / "disp").string() + " --progress never > /dev/null";
   EXPECT_EQ(sh(cmd), 0) << cmd;
@@ -86,6 +88,20 @@ TEST_F(SharedData, OpenCvBmReproducesPublishedReference) {
   EXPECT_NEAR(a["invalid"].get<double>(), 37.7, 0.1);
   EXPECT_NEAR(a["totbad_2.0"].get<double>(), 39.7, 0.1);
   expect_baseline(s, manifest_, "shared-opencv-bm.json", fs::path(s.report_path).parent_path() / "disp");
+}
+
+// Noctua's own matchers (configs/accuracy/<matcher>.json) must beat the OpenCV
+// reference totbad-2 over the same 20 pairs, and hold their own baselines.
+TEST_F(SharedData, Sad5BeatsOpenCvBm) {
+  Scored s = score(manifest_, "sad5", "sad5", "accuracy/sad5.json");
+  EXPECT_LT(s.report["aggregate"]["totbad_2.0"].get<double>(), 39.7);
+  expect_baseline(s, manifest_, "shared-sad5.json", fs::path(s.report_path).parent_path() / "disp");
+}
+
+TEST_F(SharedData, SgmBeatsOpenCvSgbm) {
+  Scored s = score(manifest_, "sgm", "sgm", "accuracy/sgm.json");
+  EXPECT_LT(s.report["aggregate"]["totbad_2.0"].get<double>(), 24.4);
+  expect_baseline(s, manifest_, "shared-sgm.json", fs::path(s.report_path).parent_path() / "disp");
 }
 
 TEST(FetchedData, AloeFullSizeMatchesBaseline) {
