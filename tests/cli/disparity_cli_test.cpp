@@ -8,6 +8,7 @@
 
 #include "cli_helpers.hpp"
 #include "io/disparity_codec.hpp"
+#include "io/image_io.hpp"
 
 namespace noctua::cli_test {
 namespace {
@@ -403,6 +404,39 @@ TEST_F(cli_test_disparity, OneFailedFrameInABatchExitsThreeAndKeepsTheOthers) {
     EXPECT_EQ(exists(dir / ("out/" + id + ".exr.json")), expected) << id;
   }
   for (const auto& f : list_dir(dir / "out")) EXPECT_FALSE(contains(f, ".noctua-tmp-")) << f;
+}
+
+// Noctua's own matcher with the range products: two pyramid levels, depth, sigma
+// and a point cloud, each with a sidecar whose camera block is the level's.
+TEST_F(cli_test_disparity, LevelsDepthAndCloudWithLevelCameras) {
+  StereoPair p = pair();
+  write_file(
+      p.left + ".json",
+      json{{"camera",
+            {{"width", kW}, {"height", kH}, {"fx", 500}, {"fy", 500}, {"cx", 60}, {"cy", 45}, {"baseline_m", 0.12}}}}
+          .dump());
+  std::string out = dir / "out";
+  RunResult r = disparity({p.left, p.right, "--out", out, "--matcher", "sad5", "--max_disparity", "16", "--levels",
+                           "0,1", "--depth", "--cloud", "ply", "--confidence", "--progress", "never"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  for (const char* f : {"left.L0.exr", "left.L1.exr", "left.L0.depth.exr", "left.L1.sigma.exr", "left.L0.ply",
+                        "left.L1.confidence.exr"})
+    EXPECT_TRUE(exists(out + "/" + f) && exists(out + "/" + f + ".json")) << f;
+  json l1 = read_json(dir / "out/left.L1.exr.json");
+  EXPECT_EQ(l1["level"], 1);
+  EXPECT_EQ(l1["camera"]["fx"], 250.0);
+  EXPECT_EQ(l1["camera"]["cx"], (60 + 0.5) / 2 - 0.5);
+  EXPECT_EQ(l1["range"]["max"], 8);
+  // Depth of the synthetic plane: Z = f B / d at L0.
+  cv::Mat z = io::read_image(dir / "out/left.L0.depth.exr");
+  EXPECT_NEAR(z.at<float>(kH / 2, kW / 2), 500 * 0.12 / kDisparity, 0.05);
+}
+
+TEST_F(cli_test_disparity, DepthWithoutCameraModelIsAUsageError) {
+  StereoPair p = pair();
+  RunResult r = disparity(with_defaults({p.left, p.right, "--out", dir / "out/", "--depth"}));
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"camera"});
 }
 
 }  // namespace
