@@ -161,13 +161,6 @@ std::optional<int> Tool::parse(int argc, char** argv) {
   return std::nullopt;
 }
 
-void throw_violations(const std::string& tool, const std::vector<std::string>& v) {
-  if (v.empty()) return;
-  std::string m;
-  for (const auto& s : v) m += (m.empty() ? "" : "; ") + s;
-  throw Error(ExitCode::kUsage, tool + ": " + m);
-}
-
 int guarded_main(const std::string& tool, const std::function<int()>& body) {
   auto one_line = [](std::string s) {
     for (char& c : s)

@@ -77,7 +77,5 @@ class Tool {
 // and the documented exit code (Error::code(), 1 for anything else).
 int guarded_main(const std::string& tool, const std::function<int()>& body);
 
-// Throws one usage Error listing every violation ("; "-separated), if any.
-void throw_violations(const std::string& tool, const std::vector<std::string>& violations);
 
 }  // namespace noctua::app

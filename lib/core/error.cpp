@@ -23,6 +23,13 @@ void throw_usage(const std::string& stage, const std::string& file, const std::s
   throw Error(ExitCode::kUsage, format_message(stage, file, key, value, what));
 }
 
+void throw_violations(const std::string& stage, const std::vector<std::string>& violations) {
+  if (violations.empty()) return;
+  std::string m;
+  for (const auto& v : violations) m += (m.empty() ? "" : "; ") + v;
+  throw Error(ExitCode::kUsage, stage.empty() ? m : stage + ": " + m);
+}
+
 void throw_runtime(const std::string& stage, const std::string& file, const std::string& what) {
   throw Error(ExitCode::kRuntime, format_message(stage, file, "", "", what));
 }

@@ -4,6 +4,7 @@
 // one line that says what to fix. Tools map Error::code() to the process exit code.
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace noctua {
 
@@ -33,6 +34,10 @@ std::string format_message(const std::string& stage, const std::string& file,
 [[noreturn]] void throw_usage(const std::string& stage, const std::string& file,
                               const std::string& key, const std::string& value,
                               const std::string& what);
+// Throws one usage Error "<stage>: v1; v2; ..." when `violations` is not empty:
+// option checks report every violation at once, not the first one.
+void throw_violations(const std::string& stage, const std::vector<std::string>& violations);
+
 [[noreturn]] void throw_runtime(const std::string& stage, const std::string& file,
                                 const std::string& what);
 

@@ -100,10 +100,7 @@ void MetricsOptions::validate() const {
     violations.push_back("MetricsOptions::kitti_rel = " + number_string(kitti_rel) +
                          ": Violated constraint: finite and >= 0");
   }
-  if (violations.empty()) return;
-  std::string what;
-  for (const std::string& v : violations) what += (what.empty() ? "" : "; ") + v;
-  throw_usage(kStage, "", "", "", what);
+  throw_violations(kStage, violations);
 }
 
 std::string threshold_key(double threshold) {

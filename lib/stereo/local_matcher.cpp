@@ -170,13 +170,6 @@ std::string str(double v) {
   return o.str();
 }
 
-void throw_all(const char* who, const std::vector<std::string>& v) {
-  if (v.empty()) return;
-  std::string m;
-  for (const auto& s : v) m += (m.empty() ? "" : "; ") + s;
-  throw Error(ExitCode::kUsage, std::string(who) + ": " + m);
-}
-
 class LocalMatcher : public Matcher {
  public:
   LocalMatcher(LocalMatcherOptions o, bool five) : o_(std::move(o)), five_(five) {}
@@ -205,7 +198,7 @@ MatcherInfo local_info() {
           },
           [](const OptionSet& o) -> std::unique_ptr<Matcher> {
             auto opts = load_options<LocalMatcherOptions>(o, Five ? "sad5." : "sad.");
-            throw_all(Five ? "sad5" : "sad", opts.violations(Five ? "sad5." : "sad."));
+            throw_violations(Five ? "sad5" : "sad", opts.violations(Five ? "sad5." : "sad."));
             return std::make_unique<LocalMatcher>(opts, Five);
           }};
 }
@@ -236,7 +229,7 @@ MatchResult local_match(const cv::Mat& left, const cv::Mat& right, const Dispari
                         const LocalMatcherOptions& o, bool five, bool with_confidence) {
   const char* stage = five ? "sad5" : "sad";
   const std::string prefix = std::string(stage) + ".";
-  throw_all(stage, o.violations(prefix));
+  throw_violations(stage, o.violations(prefix));
   if (left.size() != right.size() || left.type() != right.type())
     throw_usage(stage, "", "", "", "left and right images differ in size or type");
   if (left.type() != CV_8UC1 && left.type() != CV_16UC1)

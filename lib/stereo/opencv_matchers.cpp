@@ -33,13 +33,6 @@ cv::Mat compute_float(cv::StereoMatcher& m, const cv::Mat& left, const cv::Mat& 
   return opencv_fixed_to_float(fixed, range.min);
 }
 
-void throw_all(const char* who, const std::vector<std::string>& v) {
-  if (v.empty()) return;
-  std::string m;
-  for (const auto& s : v) m += (m.empty() ? "" : "; ") + s;
-  throw Error(ExitCode::kUsage, std::string(who) + ": " + m);
-}
-
 class BmMatcher : public Matcher {
  public:
   explicit BmMatcher(OpenCvBmOptions o) : o_(std::move(o)) {}
@@ -125,7 +118,7 @@ MatcherInfo opencv_bm_info() {
           [](const OptionSet& o) { return load_options<OpenCvBmOptions>(o, "bm.").violations(); },
           [](const OptionSet& o) -> std::unique_ptr<Matcher> {
             auto opts = load_options<OpenCvBmOptions>(o, "bm.");
-            throw_all("opencv-bm", opts.violations());
+            throw_violations("opencv-bm", opts.violations());
             return std::make_unique<BmMatcher>(opts);
           }};
 }
@@ -136,7 +129,7 @@ MatcherInfo opencv_sgbm_info() {
           [](const OptionSet& o) { return load_options<OpenCvSgbmOptions>(o, "sgbm.").violations(); },
           [](const OptionSet& o) -> std::unique_ptr<Matcher> {
             auto opts = load_options<OpenCvSgbmOptions>(o, "sgbm.");
-            throw_all("opencv-sgbm", opts.violations());
+            throw_violations("opencv-sgbm", opts.violations());
             return std::make_unique<SgbmMatcher>(opts);
           }};
 }

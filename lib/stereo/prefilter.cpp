@@ -48,13 +48,6 @@ void check_gamma(std::vector<std::string>& v, const std::string& p, double gamma
   if (!(gamma > 0 && std::isfinite(gamma))) v.push_back(p + "gamma.value = " + num(gamma) + ": must be > 0");
 }
 
-void throw_all(const std::vector<std::string>& v) {
-  if (v.empty()) return;
-  std::string m;
-  for (const auto& s : v) m += (m.empty() ? "" : "; ") + s;
-  throw Error(ExitCode::kUsage, "prefilter: " + m);
-}
-
 void check_input(const cv::Mat& g, const char* step) {
   if (g.empty()) throw_usage("prefilter", "", "", "", std::string(step) + ": empty image");
   if (g.type() != CV_8UC1 && g.type() != CV_16UC1)
@@ -174,7 +167,7 @@ cv::Mat percentile_stretch(const cv::Mat& gray, double low_pct, double high_pct)
   check_input(gray, "stretch");
   std::vector<std::string> v;
   check_stretch(v, kPrefilterPrefix, low_pct, high_pct);
-  throw_all(v);
+  throw_violations("prefilter", v);
   const auto hist = gray.depth() == CV_8U ? histogram<uint8_t>(gray) : histogram<uint16_t>(gray);
   const int lo = percentile_value(gray, hist, low_pct);
   const int hi = percentile_value(gray, hist, high_pct);
@@ -190,7 +183,7 @@ cv::Mat band_pass(const cv::Mat& gray, int box) {
   check_input(gray, "bandpass");
   std::vector<std::string> v;
   check_box(v, std::string(kPrefilterPrefix) + "bandpass.box", box, 3);
-  throw_all(v);
+  throw_violations("prefilter", v);
   const BoxSums sums(gray, box / 2);
   const int64_t n = int64_t(box) * box;
   return offset_image(gray, [&](int y, int x, int64_t p) { return div_round(n * p - sums.sum(y, x, box), n); });
@@ -200,7 +193,7 @@ cv::Mat dob_log(const cv::Mat& gray, int small_box, int large_box, double gain) 
   check_input(gray, "dob");
   std::vector<std::string> v;
   check_dob(v, kPrefilterPrefix, small_box, large_box, gain);
-  throw_all(v);
+  throw_violations("prefilter", v);
   const BoxSums sums(gray, large_box / 2);
   const int64_t ns = int64_t(small_box) * small_box, nl = int64_t(large_box) * large_box;
   const double scale = gain / static_cast<double>(ns * nl);
@@ -215,7 +208,7 @@ cv::Mat gamma_correct(const cv::Mat& gray, double gamma) {
   check_input(gray, "gamma");
   std::vector<std::string> v;
   check_gamma(v, kPrefilterPrefix, gamma);
-  throw_all(v);
+  throw_violations("prefilter", v);
   const double m = max_of(gray);
   return lut_of(gray, [&](int x) { return static_cast<int>(std::floor(m * std::pow(x / m, gamma) + 0.5)); });
 }
@@ -247,7 +240,7 @@ std::vector<std::string> enabled_steps(const PrefilterOptions& options) {
 
 cv::Mat apply_prefilters(const cv::Mat& gray, const PrefilterOptions& options) {
   check_input(gray, "input");
-  throw_all(options.violations());
+  throw_violations("prefilter", options.violations());
   cv::Mat out = gray;
   for (const auto& s : prefilter_steps())
     if (s.enabled(options)) out = s.apply(out, options);

@@ -18,14 +18,7 @@ std::string num(double v) {
   return buf;
 }
 
-void throw_all(const std::vector<std::string>& v) {
-  if (v.empty()) return;
-  std::string m;
-  for (const auto& s : v) m += (m.empty() ? "" : "; ") + s;
-  throw Error(ExitCode::kUsage, std::string(kStage) + ": " + m);
-}
-
-void check_geometry(const StereoGeometry& g) { throw_all(g.violations()); }
+void check_geometry(const StereoGeometry& g) { throw_violations(kStage, g.violations()); }
 
 void check_float_map(const cv::Mat& m, const char* what) {
   if (m.type() != CV_32FC1)
@@ -72,7 +65,7 @@ cv::Mat depth_from_disparity(const cv::Mat& disparity, const StereoGeometry& geo
                              const RangeOptions& options) {
   std::vector<std::string> v = geometry.violations();
   for (auto& s : options.violations()) v.push_back(std::move(s));
-  throw_all(v);
+  throw_violations(kStage, v);
   check_float_map(disparity, "disparity");
 
   const double fb = geometry.fx * geometry.baseline_m;
@@ -102,7 +95,7 @@ cv::Mat depth_sigma(const cv::Mat& depth, const StereoGeometry& geometry, double
   std::vector<std::string> v = geometry.violations();
   if (!std::isfinite(sigma_d) || sigma_d < 0)
     v.push_back("sigma_d = " + num(sigma_d) + ": must be finite and >= 0");
-  throw_all(v);
+  throw_violations(kStage, v);
   check_float_map(depth, "depth");
 
   const double k = sigma_d / (geometry.fx * geometry.baseline_m);

@@ -94,13 +94,6 @@ struct RangeCheck {
   }
 };
 
-void throw_all(const std::vector<std::string>& v) {
-  if (v.empty()) return;
-  std::string m;
-  for (const auto& s : v) m += (m.empty() ? "" : "; ") + s;
-  throw Error(ExitCode::kUsage, std::string(kStage) + ": " + m);
-}
-
 inline uint16_t adapt_p2(int p1, int p2, bool adaptive, int di) {
   if (!adaptive) return static_cast<uint16_t>(p2);
   return static_cast<uint16_t>(std::max(p1 + 1, p2 / (std::abs(di) + 1)));
@@ -429,7 +422,7 @@ std::unique_ptr<Matcher> make_sgm_matcher(const SgmOptions& options) {
   SgmOptions copy = options;
   copy.visit(rc);
   for (auto& s : options.violations()) v.push_back(std::move(s));
-  throw_all(v);
+  throw_violations(kStage, v);
   return std::make_unique<SgmMatcher>(options);
 }
 

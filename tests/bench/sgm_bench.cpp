@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <tuple>
 
+#include "bench_support.hpp"
 #include "core/parallel.hpp"
 #include "stereo/sgm_matcher.hpp"
 
@@ -23,22 +24,9 @@ namespace {
 using noctua::stereo::DisparityRange;
 using noctua::stereo::SgmOptions;
 
-struct Pair {
-  cv::Mat left, right;
-};
-
-// Random texture (fixed seed), lightly smoothed, right(x) = left(x + d) with d a
-// third of the range.
-Pair textured_pair(int cols, int rows, int ndisp) {
-  const int d = ndisp / 3;
-  cv::Mat base(rows, cols + d, CV_8UC1);
-  cv::theRNG().state = 12345;
-  cv::randu(base, 0, 256);
-  cv::GaussianBlur(base, base, cv::Size(3, 3), 0.8);
-  return {base.colRange(0, cols).clone(), base.colRange(d, cols + d).clone()};
-}
-
-using Key = std::tuple<int, int, int, int>;  // cols, rows, ndisp, threads
+using noctua::bench::Key;
+using noctua::bench::Pair;
+using noctua::bench::textured_pair;
 std::map<Key, double>& sgbm_ms() {
   static std::map<Key, double> m;
   return m;
