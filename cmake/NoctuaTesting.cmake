@@ -1,10 +1,11 @@
-# noctua_add_test(NAME [GUARDED] SOURCES a.cpp b.cpp LIBS noctua_x)
+# noctua_add_test(NAME [GUARDED] SOURCES a.cpp b.cpp LIBS noctua_x [LABELS slow])
 # One GoogleTest executable per area; each TEST becomes its own CTest entry.
 # GUARDED adds tests/support/test_guard.cpp (address-space cap, 5 s per test) —
 # for unit tests, which are fast; CLI and regression tests run tools for longer.
+# LABELS slow: left out of the sanitizer pass of scripts/test.sh (whole-dataset runs).
 include(GoogleTest)
 function(noctua_add_test name)
-  cmake_parse_arguments(T "GUARDED" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "GUARDED" "" "SOURCES;LIBS;LABELS" ${ARGN})
   if(T_GUARDED)
     list(APPEND T_SOURCES ${CMAKE_SOURCE_DIR}/tests/support/test_guard.cpp)
   endif()
@@ -13,5 +14,6 @@ function(noctua_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}" NOCTUA_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}")
 endfunction()
