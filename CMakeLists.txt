@@ -35,4 +35,5 @@ add_subdirectory(lib/eval)
 add_subdirectory(lib/app)
 
 add_subdirectory(tools)
+option(NOCTUA_BENCH "Build the Google Benchmark executables" ON)
 add_subdirectory(tests)

@@ -17,6 +17,8 @@ scripts/build.sh build
 ctest --test-dir build --output-on-failure -j "$jobs"
 
 echo "== Sanitizer build (address,undefined) and tests" >&2
-NOCTUA_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DNOCTUA_SANITIZE=address,undefined
+# -O1 -g1: quick to build, still symbolised reports; benchmarks are not needed here.
+NOCTUA_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DNOCTUA_SANITIZE=address,undefined \
+  -DNOCTUA_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE slow

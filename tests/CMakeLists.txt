@@ -1,4 +1,6 @@
 add_subdirectory(unit)
 add_subdirectory(cli)
 add_subdirectory(regression)
-add_subdirectory(bench)
+if(NOCTUA_BENCH)
+  add_subdirectory(bench)
+endif()
