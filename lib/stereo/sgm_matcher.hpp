@@ -83,7 +83,7 @@ struct SgmOptions {
     v("lr_max_diff", lr_max_diff, Meta("Left-right check tolerance (negative = off)").in("px").min(-1));
     v("uniqueness", uniqueness, Meta("Best aggregated cost must beat the second best by this margin (0 = off)").in("%").range(0, 99));
     v("subpixel", subpixel, Meta("Sub-pixel fit of the aggregated cost").one_of({"parabolic", "equiangular", "none"}));
-    v("max_memory_mb", max_memory_mb, Meta("Memory for the cost volumes; above it, stripes").in("MiB").range(1, 1 << 20).no_hash());
+    v("max_memory_mb", max_memory_mb, Meta("Memory for the cost volumes; above it, stripes (which change results slightly)").in("MiB").range(1, 1 << 20));
     v("force_scalar", force_scalar, Meta("Portable kernels instead of AVX2 (identical output; for tests)").no_hash());
   }
   // Constraints beyond ranges and choices, each "sgm.key = value: must ...".
