@@ -28,16 +28,19 @@ class cli_test_disparity : public ::testing::Test {
  protected:
   TempDir dir;
   StereoPair pair() { return write_pair(dir.path(), "in/left.png", "in/right.png", kW, kH, kDisparity, 7); }
+  // A rectifier's sidecar for the left image: f = 500 px, B = 0.12 m.
+  static void write_camera_sidecar(const std::string& left) {
+    write_file(left + ".json",
+               json{{"camera", {{"width", kW}, {"height", kH}, {"fx", 500}, {"fy", 500}, {"cx", 60}, {"cy", 45},
+                                {"baseline_m", 0.12}}}}
+                   .dump());
+  }
 };
 
 TEST_F(cli_test_disparity, SinglePairWritesDisparityAndSidecar) {
   StereoPair p = pair();
   // A rectifier's sidecar: its camera model is carried into the output sidecar.
-  write_file(
-      p.left + ".json",
-      json{{"camera",
-            {{"width", kW}, {"height", kH}, {"fx", 500}, {"fy", 500}, {"cx", 60}, {"cy", 45}, {"baseline_m", 0.12}}}}
-          .dump());
+  write_camera_sidecar(p.left);
   std::string out = dir / "out/left.exr";
   RunResult r = disparity(with_defaults({p.left, p.right, "--out", out}));
   ASSERT_EQ(r.exit_code, 0) << r.describe();
@@ -410,11 +413,7 @@ TEST_F(cli_test_disparity, OneFailedFrameInABatchExitsThreeAndKeepsTheOthers) {
 // and a point cloud, each with a sidecar whose camera block is the level's.
 TEST_F(cli_test_disparity, LevelsDepthAndCloudWithLevelCameras) {
   StereoPair p = pair();
-  write_file(
-      p.left + ".json",
-      json{{"camera",
-            {{"width", kW}, {"height", kH}, {"fx", 500}, {"fy", 500}, {"cx", 60}, {"cy", 45}, {"baseline_m", 0.12}}}}
-          .dump());
+  write_camera_sidecar(p.left);
   std::string out = dir / "out";
   RunResult r = disparity({p.left, p.right, "--out", out, "--matcher", "sad5", "--max_disparity", "16", "--levels",
                            "0,1", "--depth", "--cloud", "ply", "--confidence", "--progress", "never"});
