@@ -5,11 +5,14 @@
 // target is missed, so that scripts/bench.sh prints the whole story in one go.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <regex>
 #include <string>
 #include <vector>
+
+#include "bench_support.hpp"
 
 namespace noctua::bench {
 
@@ -22,6 +25,33 @@ struct Target {
 struct TableColumns {
   std::string theirs_ms, ours_ms, ratio;  // counter names, also the column headers
 };
+
+// Each iteration runs `theirs` then `ours` back to back, so a shared, noisy
+// machine slows both alike; sets the median counters named by `cols` (the ratio
+// is the median of the per-iteration ratios, > 1: ours is faster) and reports
+// ours as the iteration time (register with UseManualTime). One untimed run of
+// each first: the page faults of first touching buffers are not what a batch of
+// frames pays per frame.
+template <class Theirs, class Ours>
+void paired_medians(benchmark::State& state, const TableColumns& cols, Theirs&& theirs, Ours&& ours) {
+  theirs();
+  ours();
+  std::vector<double> t_theirs, t_ours, ratio;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    theirs();
+    t_theirs.push_back(ms_since(t0));
+    t0 = std::chrono::steady_clock::now();
+    ours();
+    t_ours.push_back(ms_since(t0));
+    ratio.push_back(t_theirs.back() / t_ours.back());
+    state.SetIterationTime(t_ours.back() / 1000.0);
+  }
+  state.counters[cols.theirs_ms] = median(t_theirs);
+  state.counters[cols.ours_ms] = median(t_ours);
+  state.counters[cols.ratio] = median(ratio);
+  state.counters["rss_MB"] = rss_mb();
+}
 
 class TableReporter : public benchmark::ConsoleReporter {
  public:

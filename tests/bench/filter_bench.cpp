@@ -12,8 +12,7 @@
 
 namespace {
 
-using noctua::bench::median;
-using noctua::bench::ms_since;
+const noctua::bench::TableColumns kColumns{"sad5_ms", "chain_ms", "sad5_over_chain"};
 
 void BM_DefaultChainVsSad5(benchmark::State& state) {
   const int cols = state.range(0), rows = state.range(1), ndisp = state.range(2), threads = state.range(3);
@@ -29,22 +28,15 @@ void BM_DefaultChainVsSad5(benchmark::State& state) {
   noctua::filter::FilterInputs in;
   in.image = p.left;
   noctua::filter::ChainResult result;
-  std::vector<double> t_match, t_chain, ratio;
-  for (auto _ : state) {
-    cv::Mat d;
-    auto t0 = std::chrono::steady_clock::now();
-    noctua::run_with_threads(threads, [&] { d = noctua::stereo::local_match(p.left, p.right, range, mo, true, false).disparity; });
-    t_match.push_back(ms_since(t0));
-    t0 = std::chrono::steady_clock::now();
-    noctua::run_with_threads(threads, [&] { noctua::filter::run_chain(d, chain, names, in, result); });
-    t_chain.push_back(ms_since(t0));
-    ratio.push_back(t_match.back() / t_chain.back());
-    state.SetIterationTime(t_chain.back() / 1000.0);
-  }
-  state.counters["sad5_ms"] = median(t_match);
-  state.counters["chain_ms"] = median(t_chain);
-  state.counters["sad5_over_chain"] = median(ratio);
-  state.counters["rss_MB"] = noctua::bench::rss_mb();
+  cv::Mat d;
+  // The chain runs on the match it follows: "theirs" here is the sad5 match.
+  noctua::bench::paired_medians(
+      state, kColumns,
+      [&] {
+        noctua::run_with_threads(threads,
+                                 [&] { d = noctua::stereo::local_match(p.left, p.right, range, mo, true, false).disparity; });
+      },
+      [&] { noctua::run_with_threads(threads, [&] { noctua::filter::run_chain(d, chain, names, in, result); }); });
 }
 
 BENCHMARK(BM_DefaultChainVsSad5)
@@ -57,6 +49,6 @@ BENCHMARK(BM_DefaultChainVsSad5)
 }  // namespace
 
 int main(int argc, char** argv) {
-  return noctua::bench::run_with_table(argc, argv, {"sad5_ms", "chain_ms", "sad5_over_chain"},
+  return noctua::bench::run_with_table(argc, argv, kColumns,
                                        {{"cols:640/rows:512/ndisp:64/", 5.0}});
 }

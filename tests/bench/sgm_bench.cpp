@@ -20,10 +20,10 @@
 
 namespace {
 
-using noctua::bench::median;
-using noctua::bench::ms_since;
 using noctua::stereo::DisparityRange;
 using noctua::stereo::SgmOptions;
+
+const noctua::bench::TableColumns kColumns{"sgbm_ms", "ours_ms", "sgbm_over_ours"};
 
 void BM_SgmVsSgbm3Way(benchmark::State& state) {
   const int paths = state.range(0), cols = state.range(1), rows = state.range(2), ndisp = state.range(3),
@@ -37,28 +37,15 @@ void BM_SgmVsSgbm3Way(benchmark::State& state) {
   const auto matcher = noctua::stereo::make_sgm_matcher(o);
   const auto plan = noctua::stereo::sgm_plan(p.left.size(), range, o);
   cv::Mat theirs, ours;
-  std::vector<double> t_sgbm, t_ours, ratio;
-  // Untimed first run of each: page faults of first touching the buffers are not
-  // what a batch of frames pays per frame.
-  noctua::run_with_threads(threads, [&] { ours = matcher->match(p.left, p.right, range); });
-  sgbm->compute(p.left, p.right, theirs);
-  for (auto _ : state) {
-    auto t0 = std::chrono::steady_clock::now();
-    cv::setNumThreads(threads);
-    sgbm->compute(p.left, p.right, theirs);
-    cv::setNumThreads(-1);
-    t_sgbm.push_back(ms_since(t0));
-    t0 = std::chrono::steady_clock::now();
-    noctua::run_with_threads(threads, [&] { ours = matcher->match(p.left, p.right, range); });
-    t_ours.push_back(ms_since(t0));
-    ratio.push_back(t_sgbm.back() / t_ours.back());
-    state.SetIterationTime(t_ours.back() / 1000.0);
-  }
-  state.counters["sgbm_ms"] = median(t_sgbm);
-  state.counters["ours_ms"] = median(t_ours);
-  state.counters["sgbm_over_ours"] = median(ratio);
+  noctua::bench::paired_medians(
+      state, kColumns,
+      [&] {
+        cv::setNumThreads(threads);
+        sgbm->compute(p.left, p.right, theirs);
+        cv::setNumThreads(-1);
+      },
+      [&] { noctua::run_with_threads(threads, [&] { ours = matcher->match(p.left, p.right, range); }); });
   state.counters["peak_MB"] = plan.peak_bytes / 1048576.0;
-  state.counters["rss_MB"] = noctua::bench::rss_mb();
 }
 
 void sizes(benchmark::internal::Benchmark* b) {
@@ -78,6 +65,6 @@ BENCHMARK(BM_SgmVsSgbm3Way)->Apply(sizes);
 // than SGBM 3-way and 8 paths no slower, with the same threads.
 int main(int argc, char** argv) {
   return noctua::bench::run_with_table(
-      argc, argv, {"sgbm_ms", "ours_ms", "sgbm_over_ours"},
+      argc, argv, kColumns,
       {{"paths:4/cols:640/rows:480/ndisp:128/", 1.5}, {"paths:8/cols:640/rows:480/ndisp:128/", 1.0}});
 }
