@@ -1,9 +1,9 @@
 # noctua_add_test(NAME [GUARDED] SOURCES a.cpp b.cpp LIBS noctua_x [LABELS slow])
-# One GoogleTest executable per area; each TEST becomes its own CTest entry.
+# One GoogleTest executable per area; each test suite becomes its own CTest entry
+# (cmake/NoctuaDiscoverSuites.cmake, run after every build of the executable).
 # GUARDED adds tests/support/test_guard.cpp (address-space cap, 5 s per test) —
 # for unit tests, which are fast; CLI and regression tests run tools for longer.
 # LABELS slow: left out of the sanitizer pass of scripts/test.sh (whole-dataset runs).
-include(GoogleTest)
 function(noctua_add_test name)
   cmake_parse_arguments(T "GUARDED" "" "SOURCES;LIBS;LABELS" ${ARGN})
   if(T_GUARDED)
@@ -14,6 +14,11 @@ function(noctua_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}" NOCTUA_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}")
+  set(suites "${CMAKE_CURRENT_BINARY_DIR}/${name}_suites.cmake")
+  add_custom_command(TARGET ${name} POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -D "TEST_EXECUTABLE=$<TARGET_FILE:${name}>" -D "PREFIX=${name}."
+            -D "LABELS=${T_LABELS}" -D "WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR}" -D "OUT=${suites}"
+            -P ${CMAKE_SOURCE_DIR}/cmake/NoctuaDiscoverSuites.cmake
+    BYPRODUCTS ${suites} VERBATIM)
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${suites})
 endfunction()

@@ -12,13 +12,28 @@ datasets/fetch.sh || echo "test: opencv-doc data unavailable; tests that need it
 export NOCTUA_DATA="${NOCTUA_DATA:-$root/../shared/datasets}"
 jobs="${NOCTUA_JOBS:-$(nproc)}"
 
+# ctest in build dir $1 (further args passed on), then the tests that skipped
+# inside passing suites (one CTest entry runs a whole suite), with their reasons.
+run_ctest() {
+  local dir="$1" status=0
+  shift
+  ctest --test-dir "$dir" --output-on-failure -j "$jobs" "$@" || status=$?
+  local log="$dir/Testing/Temporary/LastTest.log" skipped
+  skipped="$(grep -E '^\[  SKIPPED \] [A-Za-z_][^ ]*$' "$log" | sort -u || true)"
+  if [ -n "$skipped" ]; then
+    echo "== skipped tests in $dir (reasons: the 'Skipped' lines of $log):" >&2
+    echo "$skipped" >&2
+    grep -A1 -E ': Skipped$' "$log" | grep -vE ': Skipped$|^--$' | sort | uniq -c >&2 || true
+  fi
+  return $status
+}
+
 echo "== Release build and tests" >&2
 scripts/build.sh build
-ctest --test-dir build --output-on-failure -j "$jobs"
+run_ctest build
 
 echo "== Sanitizer build (address,undefined) and tests" >&2
 # -O1 -g1: quick to build, still symbolised reports; benchmarks are not needed here.
 NOCTUA_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DNOCTUA_SANITIZE=address,undefined \
   -DNOCTUA_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
-ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE slow
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_ctest build-asan -LE slow

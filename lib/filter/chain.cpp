@@ -56,7 +56,9 @@ void run_chain(const cv::Mat& disp, const std::vector<const Filter*>& chain, con
   for (size_t k = 0; k < chain.size(); ++k) {
     FilterStats s;
     s.name = names[k];
-    static thread_local cv::Mat before;  // reused: a fresh copy per filter costs page faults
+    static thread_local cv::Mat before_buffer;  // reused: a fresh copy per filter costs page faults
+    // A reference, so that the workers below read this thread's copy, not their own.
+    cv::Mat& before = before_buffer;
     r.disparity.copyTo(before);
     s.valid_in = count_valid(before);
     const auto t0 = std::chrono::steady_clock::now();

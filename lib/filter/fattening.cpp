@@ -11,7 +11,10 @@ namespace noctua::filter {
 
 void trim_fattening(cv::Mat& disp, const cv::Mat& image, const FatteningOptions& o) {
   const bool guided = o.guide == "image";
-  thread_local cv::Mat gray;  // reused between frames
+  thread_local cv::Mat gray_buffer;  // reused between frames
+  // The workers below must read this thread's buffer: inside the lambda the name
+  // gray_buffer would denote each worker's own (empty) thread_local.
+  cv::Mat& gray = gray_buffer;
   if (guided) {
     if (image.empty() || image.channels() != 1 || image.size() != disp.size())
       throw_usage("fattening", "", "image", std::to_string(image.cols) + "x" + std::to_string(image.rows),

@@ -60,22 +60,25 @@ __attribute__((target_clones("avx2", "default"))) void census_block(const cv::Ma
 
 }  // namespace
 
-CensusImage census_transform(const cv::Mat& image, int width, int height) {
+void census_transform(const cv::Mat& image, int width, int height, CensusImage& out) {
   if (image.channels() != 1) throw std::invalid_argument("census_transform: needs one channel");
   if (width < 1 || height < 1 || width % 2 == 0 || height % 2 == 0 || width > 9 || height > 7)
     throw std::invalid_argument("census_transform: window must be odd, at most 9x7");
-  CensusImage out;
+  const int depth = image.depth();
+  if (!image.empty() && depth != CV_8U && depth != CV_16U && depth != CV_32F)
+    throw std::invalid_argument("census_transform: needs CV_8U, CV_16U or CV_32F");
   out.rows = image.rows;
   out.cols = image.cols;
-  out.codes.assign(static_cast<size_t>(image.rows) * image.cols, 0);
-  if (image.empty()) return out;
-  const int depth = image.depth();
-  if (depth != CV_8U && depth != CV_16U && depth != CV_32F)
-    throw std::invalid_argument("census_transform: needs CV_8U, CV_16U or CV_32F");
+  out.codes.resize(static_cast<size_t>(image.rows) * image.cols);  // every code is written below
   parallel_for_each_index((image.rows + kRowBlock - 1) / kRowBlock, [&](size_t b) {
     const int y0 = int(b) * kRowBlock, y1 = std::min(image.rows, y0 + kRowBlock);
     census_block(image, width, height, y0, y1, out);
   });
+}
+
+CensusImage census_transform(const cv::Mat& image, int width, int height) {
+  CensusImage out;
+  census_transform(image, width, height, out);
   return out;
 }
 

@@ -27,6 +27,8 @@ struct CensusImage {
 // image: one channel, CV_8U, CV_16U or CV_32F. width, height: odd, width <= 9,
 // height <= 7 (otherwise std::invalid_argument: callers validate options first).
 CensusImage census_transform(const cv::Mat& image, int width, int height);
+// The same into `out`, reusing its buffer (no page faults for a batch of frames).
+void census_transform(const cv::Mat& image, int width, int height, CensusImage& out);
 
 // Matching cost of two census codes: the number of differing bits.
 inline int hamming_cost(uint64_t a, uint64_t b) { return __builtin_popcountll(a ^ b); }

@@ -234,12 +234,9 @@ std::string str(double v) {
 class LocalMatcher : public Matcher {
  public:
   LocalMatcher(LocalMatcherOptions o, bool five) : o_(std::move(o)), five_(five) {}
-  cv::Mat match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range) const override {
-    return local_match(left, right, range, o_, five_, false).disparity;
-  }
-  MatchResult match_with_confidence(const cv::Mat& left, const cv::Mat& right,
-                                    const DisparityRange& range) const override {
-    return local_match(left, right, range, o_, five_, true);
+  void compute(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, MatchResult& out,
+               bool with_confidence) const override {
+    local_match(left, right, range, o_, five_, out, with_confidence);
   }
 
  private:
@@ -351,15 +348,24 @@ Plan make_plan(cv::Size size, int type, const DisparityRange& range, const Local
 
 MatchResult local_match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range,
                         const LocalMatcherOptions& o, bool five, bool with_confidence) {
+  MatchResult result;
+  local_match(left, right, range, o, five, result, with_confidence);
+  return result;
+}
+
+void local_match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, const LocalMatcherOptions& o,
+                 bool five, MatchResult& result, bool with_confidence) {
   const char* stage = five ? "sad5" : "sad";
   throw_violations(stage, o.violations(std::string(stage) + "."));
   if (left.size() != right.size() || left.type() != right.type())
     throw_usage(stage, "", "", "", "left and right images differ in size or type");
   Plan p = make_plan(left.size(), left.type(), range, o, five);
 
-  MatchResult result;
-  result.disparity = cv::Mat(left.size(), CV_32FC1);  // every pixel written by the stripes
-  if (with_confidence) result.confidence = cv::Mat(left.size(), CV_32FC1);
+  result.disparity.create(left.size(), CV_32FC1);  // every pixel written by the stripes
+  if (with_confidence)
+    result.confidence.create(left.size(), CV_32FC1);
+  else
+    result.confidence.release();
   cv::Mat* conf = with_confidence ? &result.confidence : nullptr;
 
   static std::atomic<uint64_t> frames{0};
@@ -375,7 +381,6 @@ MatchResult local_match(const cv::Mat& left, const cv::Mat& right, const Dispari
     else
       match_stripe<uint8_t, uint32_t>(left, right, p, y0, y1, result.disparity, conf, scratch);
   });
-  return result;
 }
 
 size_t local_match_peak_bytes(cv::Size size, int type, const DisparityRange& range, const LocalMatcherOptions& o,

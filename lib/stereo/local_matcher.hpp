@@ -84,6 +84,9 @@ struct LocalMatcherOptions {
 // (stage "sad"/"sad5", naming the key) on bad options, input or range.
 MatchResult local_match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range,
                         const LocalMatcherOptions& options, bool five_window, bool with_confidence = true);
+// The same into `out`, reusing its maps when they have the size (Matcher::compute).
+void local_match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range,
+                 const LocalMatcherOptions& options, bool five_window, MatchResult& out, bool with_confidence);
 
 // Upper bound of the memory one local_match call allocates, in bytes: the output
 // maps and the scratch of `threads` workers (each kept by its thread for later calls).

@@ -28,12 +28,25 @@ class Matcher {
  public:
   virtual ~Matcher() = default;
   // left, right: rectified, same size, one channel, CV_8U (CV_16U where the matcher
-  // says so). Returns the left-view disparity, CV_32FC1, NaN where there is none.
-  virtual cv::Mat match(const cv::Mat& left, const cv::Mat& right,
-                        const DisparityRange& range) const = 0;
-  virtual MatchResult match_with_confidence(const cv::Mat& left, const cv::Mat& right,
-                                            const DisparityRange& range) const {
-    return {match(left, right, range), cv::Mat()};
+  // says so). Writes the left-view disparity (CV_32FC1, NaN where there is none)
+  // and, where the matcher has one, the confidence into `out` (with_confidence
+  // false lets a matcher skip it; without one out.confidence is empty). Like OpenCV's compute(), it reuses out's
+  // buffers when they already have the size and type: a batch of equal-sized
+  // frames then allocates once, which matters because a fresh image-sized buffer
+  // costs milliseconds of page faults on virtual machines. Views of out's maps
+  // kept by the caller are overwritten by the next call: clone what must survive.
+  virtual void compute(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, MatchResult& out,
+                       bool with_confidence) const = 0;
+
+  cv::Mat match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range) const {
+    MatchResult r;
+    compute(left, right, range, r, false);
+    return r.disparity;
+  }
+  MatchResult match_with_confidence(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range) const {
+    MatchResult r;
+    compute(left, right, range, r, true);
+    return r;
   }
 };
 

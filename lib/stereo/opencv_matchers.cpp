@@ -36,7 +36,8 @@ cv::Mat compute_float(cv::StereoMatcher& m, const cv::Mat& left, const cv::Mat& 
 class BmMatcher : public Matcher {
  public:
   explicit BmMatcher(OpenCvBmOptions o) : o_(std::move(o)) {}
-  cv::Mat match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range) const override {
+  void compute(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, MatchResult& out,
+               bool) const override {
     check_pair(left, right, range, "opencv-bm", o_.blockSize);
     auto bm = cv::StereoBM::create(opencv_num_disparities(range), o_.blockSize);
     bm->setMinDisparity(range.min);
@@ -49,7 +50,7 @@ class BmMatcher : public Matcher {
     bm->setSpeckleWindowSize(o_.speckleWindowSize);
     bm->setSpeckleRange(o_.speckleRange);
     bm->setDisp12MaxDiff(o_.disp12MaxDiff);
-    return compute_float(*bm, left, right, range, "opencv-bm");
+    out = {compute_float(*bm, left, right, range, "opencv-bm"), cv::Mat()};
   }
 
  private:
@@ -59,7 +60,8 @@ class BmMatcher : public Matcher {
 class SgbmMatcher : public Matcher {
  public:
   explicit SgbmMatcher(OpenCvSgbmOptions o) : o_(std::move(o)) {}
-  cv::Mat match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range) const override {
+  void compute(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, MatchResult& out,
+               bool) const override {
     check_pair(left, right, range, "opencv-sgbm", o_.blockSize);
     int mode = o_.mode == "sgbm" ? cv::StereoSGBM::MODE_SGBM
              : o_.mode == "hh"   ? cv::StereoSGBM::MODE_HH
@@ -68,7 +70,7 @@ class SgbmMatcher : public Matcher {
     auto sgbm = cv::StereoSGBM::create(range.min, opencv_num_disparities(range), o_.blockSize, o_.P1,
                                        o_.P2, o_.disp12MaxDiff, o_.preFilterCap, o_.uniquenessRatio,
                                        o_.speckleWindowSize, o_.speckleRange, mode);
-    return compute_float(*sgbm, left, right, range, "opencv-sgbm");
+    out = {compute_float(*sgbm, left, right, range, "opencv-sgbm"), cv::Mat()};
   }
 
  private:

@@ -117,6 +117,38 @@ float subpixel_offset(Fit fit, int sm, int s0, int sp) {
   return std::clamp(off, -0.5f, 0.5f);
 }
 
+// Objects handed out to concurrent calls and taken back for reuse.
+template <class T>
+class Pool {
+ public:
+  // The object returns to the pool when the lease ends (also on exceptions).
+  struct Lease {
+    Pool* pool;
+    std::unique_ptr<T> object;
+    Lease(Lease&&) = default;
+    ~Lease() {
+      if (object) pool->release(std::move(object));
+    }
+    T* operator->() const { return object.get(); }
+    T& operator*() const { return *object; }
+  };
+  Lease acquire() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return {this, std::make_unique<T>()};
+    Lease l{this, std::move(free_.back())};
+    free_.pop_back();
+    return l;
+  }
+
+ private:
+  void release(std::unique_ptr<T> object) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(object));
+  }
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<T>> free_;
+};
+
 // Read-only inputs of one match, shared by the stripe tasks.
 struct Context {
   const sgm::Kernels* k = nullptr;
@@ -131,32 +163,19 @@ class SgmMatcher : public Matcher {
  public:
   explicit SgmMatcher(SgmOptions o) : o_(std::move(o)) {}
 
-  cv::Mat match(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range) const override {
-    return match_with_confidence(left, right, range).disparity;
-  }
-
-  MatchResult match_with_confidence(const cv::Mat& left, const cv::Mat& right,
-                                    const DisparityRange& range) const override;
+  void compute(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, MatchResult& out,
+               bool with_confidence) const override;
 
  private:
   void run_stripe(const Context& c, Workspace& ws, int y0, int y1, int out0, int out1) const;
   void cost_row(const Context& c, int y, uint8_t* out) const;
   void finish_row(const Context& c, Workspace& ws, const uint8_t* cost, const uint16_t* srow, int y) const;
-  std::unique_ptr<Workspace> acquire() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (pool_.empty()) return std::make_unique<Workspace>();
-    auto w = std::move(pool_.back());
-    pool_.pop_back();
-    return w;
-  }
-  void release(std::unique_ptr<Workspace> w) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pool_.push_back(std::move(w));
-  }
 
   SgmOptions o_;
-  mutable std::mutex mutex_;
-  mutable std::vector<std::unique_ptr<Workspace>> pool_;
+  // Buffers kept across calls (stripe workspaces, per-frame census images), so
+  // a batch of frames does not pay page faults for fresh buffers every frame.
+  mutable Pool<Workspace> workspaces_;
+  mutable Pool<Context> contexts_;
 };
 
 void SgmMatcher::cost_row(const Context& c, int y, uint8_t* out) const {
@@ -302,8 +321,8 @@ void SgmMatcher::run_stripe(const Context& c, Workspace& ws, int y0, int y1, int
   }
 }
 
-MatchResult SgmMatcher::match_with_confidence(const cv::Mat& left, const cv::Mat& right,
-                                              const DisparityRange& range) const {
+void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, MatchResult& out,
+                         bool with_confidence) const {
   if (left.size() != right.size() || left.type() != right.type())
     throw_usage(kStage, "", "", "", "left and right images differ in size or type");
   if (left.channels() != 1 || (left.depth() != CV_8U && left.depth() != CV_16U))
@@ -311,7 +330,8 @@ MatchResult SgmMatcher::match_with_confidence(const cv::Mat& left, const cv::Mat
   if (left.empty()) throw_usage(kStage, "", "", "", "empty input images");
   const SgmPlan plan = sgm_plan(left.size(), range, o_);
 
-  Context c;
+  const auto context = contexts_.acquire();
+  Context& c = *context;
   c.k = &sgm::select_kernels(o_.force_scalar);
   c.left = left;
   c.right = right;
@@ -322,42 +342,42 @@ MatchResult SgmMatcher::match_with_confidence(const cv::Mat& left, const cv::Mat
   c.dp = plan.slots;
   if (o_.adaptive_p2) left.convertTo(c.intensity, CV_32S);
   if (o_.cost == "census") {
-    c.cl = census_transform(left, o_.census_width, o_.census_height);
-    c.cr = census_transform(right, o_.census_width, o_.census_height);
+    census_transform(left, o_.census_width, o_.census_height, c.cl);
+    census_transform(right, o_.census_width, o_.census_height, c.cr);
   }
-  MatchResult out{cv::Mat(left.size(), CV_32FC1), cv::Mat(left.size(), CV_32FC1)};
+  // The confidence costs nothing beside the winner search: filled whether asked or not.
+  (void)with_confidence;
+  out.disparity.create(left.size(), CV_32FC1);
+  out.confidence.create(left.size(), CV_32FC1);
   c.out = &out;
 
   const size_t row_slots = size_t(c.W) * c.dp, ring_slots = row_slots + c.dp;
   auto stripe = [&](int s) {
-    std::unique_ptr<Workspace> ws = acquire();
-    try {
-      ws->sum.resize(size_t(plan.stripe_rows) * row_slots + kLanes);
-      ws->spare.resize(row_slots + kLanes);
-      ws->cost.resize((size_t(plan.stripe_rows) + 1) * row_slots);
-      ws->lines.resize(3 * ring_slots);
-      ws->mins.resize(3 * (size_t(c.W) + 1));
-      ws->p2.resize(3 * size_t(c.W));
-      ws->p2_h.resize(4 * size_t(c.W));
-      ws->hbuf.resize(2 * (c.dp + 2 * kGuard) + 2 * kLanes);
-      ws->zeros.resize(c.dp + 2 * kGuard);
-      ws->best_k.resize(c.W);
-      ws->right_k.resize(c.W);
-      ws->best.resize(c.W);
-      ws->second.resize(c.W);
-      const int out0 = s * plan.stripe_rows, out1 = std::min(c.H, out0 + plan.stripe_rows);
-      run_stripe(c, *ws, std::max(0, out0 - kStripeOverlap), std::min(c.H, out1 + kStripeOverlap), out0, out1);
-    } catch (...) {
-      release(std::move(ws));
-      throw;
-    }
-    release(std::move(ws));
+    const auto ws = workspaces_.acquire();
+    ws->sum.resize(size_t(plan.stripe_rows) * row_slots + kLanes);
+    ws->spare.resize(row_slots + kLanes);
+    ws->cost.resize((size_t(plan.stripe_rows) + 1) * row_slots);
+    ws->lines.resize(3 * ring_slots);
+    ws->mins.resize(3 * (size_t(c.W) + 1));
+    ws->p2.resize(3 * size_t(c.W));
+    ws->p2_h.resize(4 * size_t(c.W));
+    ws->hbuf.resize(2 * (c.dp + 2 * kGuard) + 2 * kLanes);
+    ws->zeros.resize(c.dp + 2 * kGuard);
+    ws->best_k.resize(c.W);
+    ws->right_k.resize(c.W);
+    ws->best.resize(c.W);
+    ws->second.resize(c.W);
+    const int out0 = s * plan.stripe_rows, out1 = std::min(c.H, out0 + plan.stripe_rows);
+    run_stripe(c, *ws, std::max(0, out0 - kStripeOverlap), std::min(c.H, out1 + kStripeOverlap), out0, out1);
   };
   // Waves of at most plan.concurrent stripes keep the volumes in flight within
   // the budget whatever the thread count.
   for (int s0 = 0; s0 < plan.stripes; s0 += plan.concurrent)
     parallel_for_each_index(std::min(plan.concurrent, plan.stripes - s0), [&](size_t i) { stripe(s0 + int(i)); });
-  return out;
+  // The pooled context must not keep the caller's images alive.
+  c.left.release();
+  c.right.release();
+  c.out = nullptr;
 }
 
 }  // namespace

@@ -28,13 +28,17 @@ void BM_DefaultChainVsSad5(benchmark::State& state) {
   noctua::filter::FilterInputs in;
   in.image = p.left;
   noctua::filter::ChainResult result;
+  noctua::stereo::MatchResult match;  // reused across frames
   cv::Mat d;
   // The chain runs on the match it follows: "theirs" here is the sad5 match.
   noctua::bench::paired_medians(
       state, kColumns,
       [&] {
         noctua::run_with_threads(threads,
-                                 [&] { d = noctua::stereo::local_match(p.left, p.right, range, mo, true, false).disparity; });
+                                 [&] {
+          noctua::stereo::local_match(p.left, p.right, range, mo, true, match, false);
+          d = match.disparity.clone();  // the chain edits its input; the match stays for the next frame
+        });
       },
       [&] { noctua::run_with_threads(threads, [&] { noctua::filter::run_chain(d, chain, names, in, result); }); });
 }

@@ -27,7 +27,8 @@ void run_local(benchmark::State& state, bool five) {
   auto bm = cv::StereoBM::create(ndisp, 9);
   LocalMatcherOptions o;  // 11 x 7, LR check 1 px, equiangular subpixel
   const DisparityRange range{0, ndisp - 1};
-  cv::Mat theirs, ours;
+  cv::Mat theirs;
+  noctua::stereo::MatchResult ours;  // reused across frames, as OpenCV reuses `theirs`
   noctua::bench::paired_medians(
       state, kColumns,
       [&] {
@@ -36,8 +37,7 @@ void run_local(benchmark::State& state, bool five) {
         cv::setNumThreads(-1);
       },
       [&] {
-        noctua::run_with_threads(threads,
-                                 [&] { ours = noctua::stereo::local_match(p.left, p.right, range, o, five, false).disparity; });
+        noctua::run_with_threads(threads, [&] { noctua::stereo::local_match(p.left, p.right, range, o, five, ours, false); });
       });
   state.counters["peak_MB"] =
       noctua::stereo::local_match_peak_bytes(p.left.size(), p.left.type(), range, o, five, false, threads) / 1048576.0;
