@@ -85,10 +85,12 @@ inline __m512i cost32(const uint8_t* c) {
   return _mm512_cvtepu8_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c)));
 }
 
-// The path recurrence for 32 slots: C + min(L, L(k-1) + P1, L(k+1) + P1, jump) - pmin.
-inline __m512i recur(__m512i c, __m512i l, __m512i lm, __m512i lu, __m512i vp1, __m512i jump, __m512i pmin) {
-  const __m512i t = _mm512_min_epu16(_mm512_min_epu16(l, jump),
-                                     _mm512_min_epu16(_mm512_adds_epu16(lm, vp1), _mm512_adds_epu16(lu, vp1)));
+// The path recurrence for 32 slots: C + min(L, L(k-1) + P1, L(k+1) + P1, jump) - pmin,
+// given lm1 = L(k-1) + P1 and lu1 = L(k+1) + P1. Callers add P1 (saturating)
+// to each predecessor vector once and shift that: shifting commutes with the
+// add, also for the saturated "no slot" lanes, so it saves an add per shift.
+inline __m512i recur(__m512i c, __m512i l, __m512i lm1, __m512i lu1, __m512i jump, __m512i pmin) {
+  const __m512i t = _mm512_min_epu16(_mm512_min_epu16(l, jump), _mm512_min_epu16(lm1, lu1));
   return _mm512_add_epi16(c, _mm512_sub_epi16(t, pmin));
 }
 
@@ -109,12 +111,13 @@ inline void sweep_step(SweepRow<NV>& r, int i, int x, __m512i vp1) {
   const uint8_t* c = r.cost + static_cast<size_t>(x) * dp;
   uint16_t* s = r.sum + static_cast<size_t>(x) * dp;
   if (i > 0) r.jump = _mm512_adds_epu16(r.pmin, _mm512_set1_epi16(static_cast<short>(r.p2[x])));
-  __m512i next[NV];
+  __m512i next[NV], l1[NV];
+  for (int v = 0; v < NV; ++v) l1[v] = _mm512_adds_epu16(r.L[v], vp1);
   __m512i mins = inf;
   for (int v = 0; v < NV; ++v) {
-    const __m512i lm = lanes_up(v == 0 ? inf : r.L[v - 1], r.L[v]);
-    const __m512i lu = lanes_down(r.L[v], v + 1 == NV ? inf : r.L[v + 1]);
-    next[v] = recur(cost32(c + v * kLanes512), r.L[v], lm, lu, vp1, r.jump, r.pmin);
+    const __m512i lm1 = lanes_up(v == 0 ? inf : l1[v - 1], l1[v]);
+    const __m512i lu1 = lanes_down(l1[v], v + 1 == NV ? inf : l1[v + 1]);
+    next[v] = recur(cost32(c + v * kLanes512), r.L[v], lm1, lu1, r.jump, r.pmin);
     mins = _mm512_min_epu16(mins, next[v]);
     uint16_t* o = s + v * kLanes512;
     _mm512_storeu_si512(o, kAdd ? _mm512_adds_epu16(_mm512_loadu_si512(o), next[v]) : next[v]);
@@ -178,7 +181,8 @@ void line_n(const uint8_t* cost, int width, int x0, int x1, uint16_t p1, const L
     const uint16_t* src[N];
     uint16_t* dst[N];
     int slot[N];
-    __m512i pmin[N], jump[N], cur[N], before[N], mins[N];
+    // cur1, before1: cur and its predecessor vector plus P1 (see recur).
+    __m512i pmin[N], jump[N], cur[N], cur1[N], before1[N], mins[N];
     for (int i = 0; i < N; ++i) {
       const LineDir& d = dirs[i];
       const int px = x + d.dx;
@@ -190,7 +194,8 @@ void line_n(const uint8_t* cost, int width, int x0, int x1, uint16_t p1, const L
       pmin[i] = _mm512_set1_epi16(static_cast<short>(m));
       jump[i] = _mm512_set1_epi16(static_cast<short>(std::min<uint32_t>(uint32_t(m) + d.p2[x], 0xFFFF)));
       cur[i] = _mm512_loadu_si512(src[i]);
-      before[i] = inf;
+      cur1[i] = _mm512_adds_epu16(cur[i], vp1);
+      before1[i] = inf;
       mins[i] = inf;
     }
     const uint8_t* c = cost + static_cast<size_t>(x) * dp;
@@ -200,12 +205,15 @@ void line_n(const uint8_t* cost, int width, int x0, int x1, uint16_t p1, const L
       __m512i vs = _mm512_loadu_si512(s + v * kLanes512);
       for (int i = 0; i < N; ++i) {
         const __m512i next = v + 1 < nv ? _mm512_loadu_si512(src[i] + (v + 1) * kLanes512) : inf;
-        const __m512i L = recur(vc, cur[i], lanes_up(before[i], cur[i]), lanes_down(cur[i], next), vp1, jump[i], pmin[i]);
+        const __m512i next1 = _mm512_adds_epu16(next, vp1);
+        const __m512i L =
+            recur(vc, cur[i], lanes_up(before1[i], cur1[i]), lanes_down(cur1[i], next1), jump[i], pmin[i]);
         _mm512_storeu_si512(dst[i] + v * kLanes512, L);
         mins[i] = _mm512_min_epu16(mins[i], L);
         vs = _mm512_adds_epu16(vs, L);
-        before[i] = cur[i];
+        before1[i] = cur1[i];
         cur[i] = next;
+        cur1[i] = next1;
       }
       _mm512_storeu_si512(s + v * kLanes512, vs);
     }
