@@ -82,12 +82,16 @@ struct Kernels {
   // ties, -1 when no slot is valid; sums above 32766 compare equal).
   void (*right_wta)(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmin,
                     int ndisp, int32_t* best_k);
+  // wta and right_wta of a whole row ([0, width) both) in one pass over the sums;
+  // nullptr where the build has none (then call the two).
+  void (*wta_both)(const uint16_t* sum, int width, int dp, int dmin, int ndisp, int32_t* best_k,
+                   uint16_t* best, uint16_t* second, int32_t* right_k);
 };
 
 const Kernels& scalar_kernels();
 // nullptr when the AVX2 build is absent.
 const Kernels* avx2_kernels();
-// AVX-512 (sgm_kernels_avx512.cpp: census cost and path steps; the rest from
+// AVX-512 (sgm_kernels_avx512.cpp: census cost, path steps, winner searches; the rest from
 // AVX2) when the CPU has AVX512F/BW/VL and VPOPCNTDQ, else nullptr.
 const Kernels* avx512_kernels();
 // The widest of AVX-512, AVX2 and portable that the CPU runs, unless force_scalar.

@@ -253,26 +253,53 @@ inline __mmask32 slots_in(int k, int lo, int hi) {
   return static_cast<__mmask32>(((uint64_t{1} << b) - 1) & ~((uint64_t{1} << a) - 1));
 }
 
-// wta of one pixel whose dp slots (a multiple of 32) are all valid.
-inline void wta_full(const uint16_t* s, int dp, int32_t* best_k, uint16_t* best, uint16_t* second) {
-  __m512i vmin = _mm512_loadu_si512(s);
-  for (int k = kLanes512; k < dp; k += kLanes512) vmin = _mm512_min_epu16(vmin, _mm512_loadu_si512(s + k));
+// wta of one pixel whose NV * 32 slots are all valid, from registers.
+template <int NV>
+inline void wta_full(const __m512i (&v)[NV], int32_t* best_k, uint16_t* best, uint16_t* second) {
+  __m512i vmin = v[0];
+  for (int i = 1; i < NV; ++i) vmin = _mm512_min_epu16(vmin, v[i]);
   const uint16_t bv = hmin16(vmin);
   const __m512i vb = _mm512_set1_epi16(static_cast<short>(bv));
   int bk = 0;
-  for (int k = 0; k < dp; k += kLanes512)
-    if (const uint32_t hit = _mm512_cmpeq_epu16_mask(_mm512_loadu_si512(s + k), vb)) {
-      bk = k + __builtin_ctz(hit);
+  for (int i = 0; i < NV; ++i)
+    if (const uint32_t hit = _mm512_cmpeq_epu16_mask(v[i], vb)) {
+      bk = i * kLanes512 + __builtin_ctz(hit);
       break;
     }
-  // Second best: the (at most two) blocks holding bk - 1 .. bk + 1 are masked.
+  // Second best: the (at most two) vectors holding bk - 1 .. bk + 1 are masked.
   const __m512i ones = _mm512_set1_epi16(-1);
   __m512i vsec = ones;
-  for (int k = 0; k < dp; k += kLanes512) {
-    const __m512i v = _mm512_loadu_si512(s + k);
+  for (int i = 0; i < NV; ++i) {
+    const int k = i * kLanes512;
     vsec = (k + kLanes512 <= bk - 1 || k > bk + 1)
-               ? _mm512_min_epu16(vsec, v)
-               : _mm512_min_epu16(vsec, _mm512_mask_mov_epi16(ones, ~slots_in(k, bk - 1, bk + 1), v));
+               ? _mm512_min_epu16(vsec, v[i])
+               : _mm512_min_epu16(vsec, _mm512_mask_mov_epi16(ones, ~slots_in(k, bk - 1, bk + 1), v[i]));
+  }
+  *best_k = bk;
+  *best = bv;
+  *second = hmin16(vsec);
+}
+
+// wta of one pixel over the valid slots [lo, hi] only (masked loads).
+inline void wta_masked(const uint16_t* s, int lo, int hi, int32_t* best_k, uint16_t* best, uint16_t* second) {
+  const __m512i ones = _mm512_set1_epi16(-1);
+  const int k0 = lo / kLanes512 * kLanes512;
+  __m512i vmin = ones;
+  for (int k = k0; k <= hi; k += kLanes512)
+    vmin = _mm512_min_epu16(vmin, _mm512_mask_loadu_epi16(ones, slots_in(k, lo, hi), s + k));
+  const uint16_t bv = hmin16(vmin);
+  const __m512i vb = _mm512_set1_epi16(static_cast<short>(bv));
+  int bk = -1;
+  for (int k = k0; k <= hi && bk < 0; k += kLanes512) {
+    const __mmask32 m = slots_in(k, lo, hi);
+    const uint32_t hit = _mm512_mask_cmpeq_epu16_mask(m, _mm512_mask_loadu_epi16(ones, m, s + k), vb);
+    if (hit) bk = k + __builtin_ctz(hit);
+  }
+  // Second best: slots bk - 1 .. bk + 1 left out.
+  __m512i vsec = ones;
+  for (int k = k0; k <= hi; k += kLanes512) {
+    const __mmask32 m = slots_in(k, lo, hi) & ~slots_in(k, bk - 1, bk + 1);
+    vsec = _mm512_min_epu16(vsec, _mm512_mask_loadu_epi16(ones, m, s + k));
   }
   *best_k = bk;
   *best = bv;
@@ -282,51 +309,45 @@ inline void wta_full(const uint16_t* s, int dp, int32_t* best_k, uint16_t* best,
 // Masked loads and stores touch only the slots in [lo, hi], whatever dp is.
 void wta(const uint16_t* sum, int width, int x0, int x1, int dp, int dmin, int ndisp, int32_t* best_k,
          uint16_t* best, uint16_t* second) {
-  const __m512i ones = _mm512_set1_epi16(-1);
   for (int x = x0; x < x1; ++x) {
     const uint16_t* s = sum + static_cast<size_t>(x) * dp;
     const int lo = std::max(0, x - dmin - (width - 1)), hi = std::min(ndisp - 1, x - dmin);
-    if (lo > hi) {
+    if (lo > hi)
       best_k[x] = -1, best[x] = 0xFFFF, second[x] = 0xFFFF;
-      continue;
-    }
-    if (lo == 0 && hi + 1 == dp && dp % kLanes512 == 0) {  // all valid (most pixels): no masks
-      wta_full(s, dp, best_k + x, best + x, second + x);
-      continue;
-    }
-    const int k0 = lo / kLanes512 * kLanes512;
-    __m512i vmin = ones;
-    for (int k = k0; k <= hi; k += kLanes512)
-      vmin = _mm512_min_epu16(vmin, _mm512_mask_loadu_epi16(ones, slots_in(k, lo, hi), s + k));
-    const uint16_t bv = hmin16(vmin);
-    const __m512i vb = _mm512_set1_epi16(static_cast<short>(bv));
-    int bk = -1;
-    for (int k = k0; k <= hi && bk < 0; k += kLanes512) {
-      const __mmask32 m = slots_in(k, lo, hi);
-      const uint32_t hit = _mm512_mask_cmpeq_epu16_mask(m, _mm512_mask_loadu_epi16(ones, m, s + k), vb);
-      if (hit) bk = k + __builtin_ctz(hit);
-    }
-    // Second best: slots bk - 1 .. bk + 1 left out.
-    __m512i vsec = ones;
-    for (int k = k0; k <= hi; k += kLanes512) {
-      const __mmask32 m = slots_in(k, lo, hi) & ~slots_in(k, bk - 1, bk + 1);
-      vsec = _mm512_min_epu16(vsec, _mm512_mask_loadu_epi16(ones, m, s + k));
-    }
-    best_k[x] = bk;
-    best[x] = bv;
-    second[x] = hmin16(vsec);
+    else
+      wta_masked(s, lo, hi, best_k + x, best + x, second + x);
   }
 }
 
+// The right view's running minima. As in the AVX2 build: one scan of the left
+// pixels, right pixels in reversed order (entry j = xr1 - 1 - xr) so that
+// consecutive slots update consecutive entries; sums are capped at 32766 so that
+// a signed compare orders them.
+struct RightMinima {
+  std::vector<int16_t> cost, k;
+  void reset(int n) {
+    cost.assign(n, 0x7FFF);
+    k.assign(n, -1);
+  }
+  // Slots [k, k + 32) of one left pixel whose entry for slot k is jbase + k.
+  void update(__m512i sums, int k, int jbase, __mmask32 m) {
+    const __m512i lanes = _mm512_set_epi16(31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14,
+                                           13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    const __m512i c = _mm512_min_epu16(sums, _mm512_set1_epi16(0x7FFE));
+    int16_t* pb = cost.data() + (jbase + k);  // lanes in m address entries in [0, n) only
+    const __m512i old = _mm512_maskz_loadu_epi16(m, pb);
+    const __mmask32 better = _mm512_mask_cmpgt_epi16_mask(m, old, c);
+    _mm512_mask_storeu_epi16(pb, better, c);
+    _mm512_mask_storeu_epi16(this->k.data() + (jbase + k), better,
+                             _mm512_add_epi16(_mm512_set1_epi16(static_cast<short>(k)), lanes));
+  }
+};
+
 void right_wta(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmin, int ndisp, int32_t* best_k) {
-  // As in the AVX2 build: one scan of the left pixels, right pixels in reversed
-  // order (j = xr1 - 1 - xr) so that consecutive slots update consecutive entries.
   const int n = xr1 - xr0;
   if (n <= 0) return;
-  std::vector<int16_t> rb(n, 0x7FFF), rk(n, -1);
-  const __m512i cap = _mm512_set1_epi16(0x7FFE);
-  const __m512i lanes = _mm512_set_epi16(31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14,
-                                         13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  thread_local RightMinima r;
+  r.reset(n);
   const int xa = std::max(0, xr0 + dmin), xb = std::min(width - 1, xr1 - 1 + dmin + ndisp - 1);
   for (int x = xa; x <= xb; ++x) {
     const int klo = std::max(0, x - dmin - (xr1 - 1)), khi = std::min(ndisp - 1, x - dmin - xr0);
@@ -335,16 +356,58 @@ void right_wta(const uint16_t* sum, int width, int xr0, int xr1, int dp, int dmi
     const int jbase = xr1 - 1 - x + dmin;  // entry j of slot k is jbase + k, in [0, n) for valid k
     for (int k = klo / kLanes512 * kLanes512; k <= khi; k += kLanes512) {
       const __mmask32 m = slots_in(k, klo, khi);
-      const __m512i c = _mm512_min_epu16(_mm512_maskz_loadu_epi16(m, s + k), cap);
-      // Lanes in m address entries in [0, n); the others are never touched.
-      int16_t* pb = rb.data() + (jbase + k);
-      const __m512i old = _mm512_maskz_loadu_epi16(m, pb);
-      const __mmask32 better = _mm512_mask_cmpgt_epi16_mask(m, old, c);
-      _mm512_mask_storeu_epi16(pb, better, c);
-      _mm512_mask_storeu_epi16(rk.data() + (jbase + k), better, _mm512_add_epi16(_mm512_set1_epi16(static_cast<short>(k)), lanes));
+      r.update(_mm512_maskz_loadu_epi16(m, s + k), k, jbase, m);
     }
   }
-  for (int xr = xr0; xr < xr1; ++xr) best_k[xr] = rk[xr1 - 1 - xr];
+  for (int xr = xr0; xr < xr1; ++xr) best_k[xr] = r.k[xr1 - 1 - xr];
+}
+
+// wta and right_wta of a whole row in one pass: each pixel's sums are loaded
+// once (a row of sums is larger than L1) and serve both views. For a whole row
+// the right view's valid slots of left pixel x are the same [lo, hi] as its own.
+template <int NV>
+void wta_both_n(const uint16_t* sum, int width, int dmin, int ndisp, int32_t* best_k, uint16_t* best,
+                uint16_t* second, int32_t* right_k) {
+  constexpr int dp = NV * kLanes512;
+  thread_local RightMinima r;
+  r.reset(width);
+  for (int x = 0; x < width; ++x) {
+    const uint16_t* s = sum + static_cast<size_t>(x) * dp;
+    const int lo = std::max(0, x - dmin - (width - 1)), hi = std::min(ndisp - 1, x - dmin);
+    if (lo > hi) {
+      best_k[x] = -1, best[x] = 0xFFFF, second[x] = 0xFFFF;
+      continue;
+    }
+    const int jbase = width - 1 - x + dmin;
+    if (lo == 0 && hi + 1 == dp) {  // all valid (most pixels): no masks
+      __m512i v[NV];
+      for (int i = 0; i < NV; ++i) v[i] = _mm512_loadu_si512(s + i * kLanes512);
+      wta_full<NV>(v, best_k + x, best + x, second + x);
+      for (int i = 0; i < NV; ++i) r.update(v[i], i * kLanes512, jbase, ~__mmask32{0});
+      continue;
+    }
+    wta_masked(s, lo, hi, best_k + x, best + x, second + x);
+    for (int k = lo / kLanes512 * kLanes512; k <= hi; k += kLanes512) {
+      const __mmask32 m = slots_in(k, lo, hi);
+      r.update(_mm512_maskz_loadu_epi16(m, s + k), k, jbase, m);
+    }
+  }
+  for (int xr = 0; xr < width; ++xr) right_k[xr] = r.k[width - 1 - xr];
+}
+
+void wta_both(const uint16_t* sum, int width, int dp, int dmin, int ndisp, int32_t* best_k, uint16_t* best,
+              uint16_t* second, int32_t* right_k) {
+  switch (dp) {
+    case 32: return wta_both_n<1>(sum, width, dmin, ndisp, best_k, best, second, right_k);
+    case 64: return wta_both_n<2>(sum, width, dmin, ndisp, best_k, best, second, right_k);
+    case 96: return wta_both_n<3>(sum, width, dmin, ndisp, best_k, best, second, right_k);
+    case 128: return wta_both_n<4>(sum, width, dmin, ndisp, best_k, best, second, right_k);
+    case 192: return wta_both_n<6>(sum, width, dmin, ndisp, best_k, best, second, right_k);
+    case 256: return wta_both_n<8>(sum, width, dmin, ndisp, best_k, best, second, right_k);
+    default:
+      wta(sum, width, 0, width, dp, dmin, ndisp, best_k, best, second);
+      right_wta(sum, width, 0, width, dp, dmin, ndisp, right_k);
+  }
 }
 
 }  // namespace
@@ -362,6 +425,7 @@ const Kernels* avx512_kernels() {
     k512.line = line;
     k512.wta = wta;
     k512.right_wta = right_wta;
+    k512.wta_both = wta_both;
     return &k512;
   }();
   return k;

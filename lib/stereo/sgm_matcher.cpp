@@ -196,8 +196,12 @@ void SgmMatcher::finish_row(const Context& c, Workspace& ws, const uint8_t* cost
   int32_t* rk = ws.right_k.data();
   uint16_t* best = ws.best.data();
   uint16_t* second = ws.second.data();
-  c.k->wta(srow, W, 0, W, dp, c.dmin, c.D, bk, best, second);
-  if (o_.lr_max_diff >= 0) c.k->right_wta(srow, W, 0, W, dp, c.dmin, c.D, rk);
+  if (o_.lr_max_diff >= 0 && c.k->wta_both) {
+    c.k->wta_both(srow, W, dp, c.dmin, c.D, bk, best, second, rk);
+  } else {
+    c.k->wta(srow, W, 0, W, dp, c.dmin, c.D, bk, best, second);
+    if (o_.lr_max_diff >= 0) c.k->right_wta(srow, W, 0, W, dp, c.dmin, c.D, rk);
+  }
   const Fit fit = fit_of(o_.subpixel);
   float* od = c.out->disparity.ptr<float>(y);
   float* oc = c.out->confidence.ptr<float>(y);

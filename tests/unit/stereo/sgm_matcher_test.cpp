@@ -187,6 +187,13 @@ TEST(SgmMatcher, WinnerKernelsAgree) {
         EXPECT_EQ(b0, b1) << at;
         EXPECT_EQ(s0, s1) << at;
         EXPECT_EQ(rk0, rk1) << at;
+        if (!k->wta_both) continue;
+        std::fill(bk1.begin(), bk1.end(), 7), std::fill(rk1.begin(), rk1.end(), 7);
+        k->wta_both(sum.data(), width, dp, dmin, ndisp, bk1.data(), b1.data(), s1.data(), rk1.data());
+        EXPECT_EQ(bk0, bk1) << at << " (wta_both)";
+        EXPECT_EQ(b0, b1) << at << " (wta_both)";
+        EXPECT_EQ(s0, s1) << at << " (wta_both)";
+        EXPECT_EQ(rk0, rk1) << at << " (wta_both)";
       }
     }
 }
