@@ -3,6 +3,7 @@ add_library(noctua_eval STATIC
   kitti_interpolation.cpp
   error_map.cpp
   regression.cpp
-  removal_scores.cpp)
+  removal_scores.cpp
+  gt_level.cpp)
 target_include_directories(noctua_eval PUBLIC ${CMAKE_SOURCE_DIR}/lib)
 target_link_libraries(noctua_eval PUBLIC noctua_core ${NOCTUA_OPENCV_LIBS} nlohmann_json::nlohmann_json)

@@ -32,7 +32,7 @@ void remove_blobs(cv::Mat& disp, const BlobOptions& o) {
   // faults than the labelling itself.
   thread_local std::vector<int32_t> label, parent;
   thread_local std::vector<int64_t> area;
-  label.assign(size_t(W) * H, 0);
+  label.resize(size_t(W) * H);  // every entry is written below: no zero fill
   parent.assign(1, 0);  // label 0: invalid pixel
   const float diff = static_cast<float>(o.max_diff_px);
   auto near = [diff](float a, float b) { return std::abs(a - b) <= diff; };  // false when either is NaN
@@ -42,7 +42,10 @@ void remove_blobs(cv::Mat& disp, const BlobOptions& o) {
     int32_t* l = label.data() + size_t(y) * W;
     const int32_t* lu = y > 0 ? l - W : nullptr;
     for (int x = 0; x < W; ++x) {
-      if (!std::isfinite(d[x])) continue;
+      if (!std::isfinite(d[x])) {
+        l[x] = 0;
+        continue;
+      }
       const bool left = x > 0 && l[x - 1] && near(d[x], d[x - 1]);
       const bool above = up && lu[x] && near(d[x], up[x]);
       if (left && above) {

@@ -14,8 +14,10 @@ namespace {
 long long count_valid(const cv::Mat& d) {
   long long n = 0;
   for (int y = 0; y < d.rows; ++y) {
-    const float* p = d.ptr<float>(y);
-    for (int x = 0; x < d.cols; ++x) n += std::isfinite(p[x]) ? 1 : 0;
+    const uint32_t* p = d.ptr<uint32_t>(y);
+    int32_t row = 0;  // finite <=> exponent bits not all ones; 32-bit lanes vectorise
+    for (int x = 0; x < d.cols; ++x) row += (p[x] & 0x7f800000u) != 0x7f800000u;
+    n += row;
   }
   return n;
 }
@@ -53,41 +55,55 @@ void run_chain(const cv::Mat& disp, const std::vector<const Filter*>& chain, con
   r.removed_value.setTo(std::numeric_limits<float>::quiet_NaN());
   r.stats.clear();
   const double total = std::max<double>(1, double(disp.total()));
+  // Reused between frames: fresh image-sized buffers cost page faults.
+  thread_local cv::Mat before;
+  thread_local std::vector<std::array<long long, 3>> counts;
+  long long valid = count_valid(disp);
   for (size_t k = 0; k < chain.size(); ++k) {
     FilterStats s;
     s.name = names[k];
-    static thread_local cv::Mat before;  // reused: a fresh copy per filter costs page faults
     r.disparity.copyTo(before);
-    s.valid_in = count_valid(before);
+    s.valid_in = valid;
     const auto t0 = std::chrono::steady_clock::now();
     chain[k]->apply(r.disparity, in);
     s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    // Per row block (fixed partition), branch-free so that it vectorises; the
-    // counts are summed in block order.
+    // Per row block (fixed partition); the counts are summed in block order.
+    // The counting pass works on the floats' bits in 32-bit lanes (so that it
+    // vectorises); labels and values are written only in rows with removals.
     constexpr int kRows = 32;
     const int blocks = (disp.rows + kRows - 1) / kRows;
-    std::vector<std::array<long long, 3>> counts(blocks, {0, 0, 0});  // removed, added, changed
+    counts.assign(blocks, {0, 0, 0});  // removed, added, changed
     const uint8_t tag = static_cast<uint8_t>(k + 1);
+    // The workers must use this thread's buffers, not their own thread_locals.
+    const cv::Mat& prev = before;
+    auto& sums = counts;
     parallel_for_each_index(blocks, [&](size_t blk) {
       long long removed = 0, added = 0, changed = 0;
       for (int y = int(blk) * kRows; y < std::min(disp.rows, int(blk + 1) * kRows); ++y) {
-        const float* b = before.ptr<float>(y);
-        const float* a = r.disparity.ptr<float>(y);
+        const uint32_t* b = prev.ptr<uint32_t>(y);
+        const uint32_t* a = r.disparity.ptr<uint32_t>(y);
+        int32_t row_removed = 0, row_added = 0, row_changed = 0;
+        for (int x = 0; x < disp.cols; ++x) {
+          // Finite <=> exponent bits not all ones (NaN and inf are invalid).
+          const int32_t was = (b[x] & 0x7f800000u) != 0x7f800000u, is = (a[x] & 0x7f800000u) != 0x7f800000u;
+          row_removed += was & (is ^ 1), row_added += (was ^ 1) & is;
+          row_changed += was & is & (a[x] != b[x]);  // bitwise: -0 vs +0 counts as changed
+        }
+        removed += row_removed, added += row_added, changed += row_changed;
+        if (!row_removed) continue;
+        const float* bf = prev.ptr<float>(y);
+        const float* af = r.disparity.ptr<float>(y);
         uint8_t* label = r.removed_by.ptr<uint8_t>(y);
         float* value = r.removed_value.ptr<float>(y);
-        for (int x = 0; x < disp.cols; ++x) {
-          const bool was = b[x] == b[x], is = a[x] == a[x];  // false for NaN
-          const bool gone = was && !is;
-          removed += gone, added += !was && is, changed += was && is && a[x] != b[x];
-          label[x] = gone ? tag : label[x];
-          value[x] = gone ? b[x] : value[x];
-        }
+        for (int x = 0; x < disp.cols; ++x)
+          if (std::isfinite(bf[x]) && !std::isfinite(af[x])) label[x] = tag, value[x] = bf[x];
       }
-      counts[blk] = {removed, added, changed};
+      sums[blk] = {removed, added, changed};
     });
     for (const auto& c : counts) s.removed += c[0], s.added += c[1], s.changed += c[2];
     s.density_before = double(s.valid_in) / total;
     s.density_after = double(s.valid_in - s.removed + s.added) / total;
+    valid = valid - s.removed + s.added;
     r.stats.push_back(s);
   }
 }

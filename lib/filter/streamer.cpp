@@ -1,46 +1,66 @@
 #include "filter/streamer.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "core/parallel.hpp"
 
 namespace noctua::filter {
 namespace {
 
-// Does pixel i of a line (n pixels, stride between them) lie between a
-// foreground on one side and a background on the other?
-bool between(const float* line, int n, int stride, int i, double step, int reach) {
+// Which sides of pixel i of a line (n pixels, `stride` apart) hold a neighbour
+// in front of it (bits 0/1: before/after) and behind it (bits 2/3).
+unsigned sides(const float* line, int n, size_t stride, int i, const StreamerOptions& o, int reach) {
   const float d = line[size_t(i) * stride];
-  bool front[2] = {false, false}, back[2] = {false, false};
-  for (int side = 0; side < 2; ++side)
-    for (int k = 1; k <= reach; ++k) {
+  unsigned s = 0;
+  for (int k = 1; k <= reach; ++k) {
+    const float margin = static_cast<float>(o.min_step_px + o.slope_px * k);
+    for (int side = 0; side < 2; ++side) {
       const int j = side == 0 ? i - k : i + k;
-      if (j < 0 || j >= n) break;
-      const float e = line[size_t(j) * stride];
-      if (!std::isfinite(e)) continue;
-      front[side] = front[side] || e > d + step;
-      back[side] = back[side] || e < d - step;
+      if (j < 0 || j >= n) continue;
+      const float e = line[size_t(j) * stride];  // NaN: neither comparison holds
+      // In front: j and the support_px - 1 pixels beyond it (away from p), so
+      // that a lone speckle is no foreground.
+      bool front = e > d + margin;
+      for (int m = 1; front && m < o.support_px; ++m) {
+        const int jj = side == 0 ? j - m : j + m;
+        front = jj >= 0 && jj < n && line[size_t(jj) * stride] > d + margin;
+      }
+      s |= (front ? 1u : 0u) << side;
+      s |= (e < d - margin ? 4u : 0u) << side;
     }
-  return (front[0] && back[1]) || (front[1] && back[0]);
+  }
+  return s;
+}
+
+bool removed(unsigned s, bool far_side) {
+  if (far_side) return s & 3u;
+  return ((s & 1u) && (s & 8u)) || ((s & 2u) && (s & 4u));
 }
 
 }  // namespace
 
 void remove_streamers(cv::Mat& disp, const StreamerOptions& o) {
-  const cv::Mat in = disp.clone();
+  thread_local cv::Mat copy;  // reused between frames (fresh pages are expensive)
+  disp.copyTo(copy);
+  // The workers must read this thread's copy, not their own thread_local.
+  const cv::Mat& in = copy;
   const int W = in.cols, H = in.rows;
   const size_t row_stride = in.step1();
-  const float* base = in.ptr<float>(0);
-  for (int y = 0; y < H; ++y) {
-    float* out = disp.ptr<float>(y);
-    const float* row = in.ptr<float>(y);
-    for (int x = 0; x < W; ++x) {
-      if (!std::isfinite(row[x])) continue;
-      if (between(row, W, 1, x, o.min_step_px, o.reach) ||
-          between(base + x, H, static_cast<int>(row_stride), y, o.min_step_px, o.reach))
-        out[x] = std::numeric_limits<float>::quiet_NaN();
+  const bool far_side = o.rule == "far_side";
+  constexpr int kRows = 16;
+  parallel_for_each_index((H + kRows - 1) / kRows, [&](size_t blk) {
+    for (int y = int(blk) * kRows; y < std::min(H, int(blk + 1) * kRows); ++y) {
+      float* out = disp.ptr<float>(y);
+      const float* row = in.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {
+        if (!std::isfinite(row[x])) continue;
+        if (removed(sides(row, W, 1, x, o, o.reach_x), far_side) ||
+            removed(sides(in.ptr<float>(0) + x, H, row_stride, y, o, o.reach_y), far_side))
+          out[x] = std::numeric_limits<float>::quiet_NaN();
+      }
     }
-  }
+  });
 }
 
 }  // namespace noctua::filter

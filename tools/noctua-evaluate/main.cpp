@@ -14,6 +14,7 @@
 #include "core/version.hpp"
 #include "eval/disparity_metrics.hpp"
 #include "eval/error_map.hpp"
+#include "eval/gt_level.hpp"
 #include "eval/regression.hpp"
 #include "eval/removal_scores.hpp"
 #include "io/atomic_file.hpp"
@@ -60,6 +61,12 @@ void declare(app::Tool& tool) {
   opt({"bad_threshold", OptionType::kDouble, 2.0, "px", "Error shown as bad in error maps", 0.0, 1000.0});
   opt({"removals", OptionType::kBool, false, "",
        "Also score what noctua-filter removed (<estimate>.removed.png/.removed.exr beside each estimate)"});
+  opt({"gt_reduce", OptionType::kString, "strict", "",
+       "Estimate of a coarser level than the ground truth (sidecars' camera.level): 2x2 blocks of GT per level, "
+       "disparity halved; strict: a block with any invalid pixel is invalid; mean: mean of its valid pixels; "
+       "off: sizes must match", std::nullopt, std::nullopt, {"strict", "mean", "off"}});
+  opt({"estimate_level", OptionType::kInt, -1, "",
+       "Pyramid level of the estimates (-1: their sidecar's camera.level, 0 without one)", -1.0, 16.0});
   opt({"label", OptionType::kString, "", "", "Name prefixed to the summary rows of the stderr table (e.g. the matcher)"});
   opt({"tolerance", OptionType::kString, "", "",
        "Comma-separated METRIC=VALUE regression tolerances (default: every shared metric, 0)"});
@@ -133,6 +140,17 @@ std::string find_estimate(const std::string& dir, const std::string& id) {
   throw_runtime("", (fs::path(dir) / id).string() + ".exr", "no estimate for frame " + id);
 }
 
+// The pyramid level in a file's sidecar (camera.level); `given` >= 0 overrides it.
+int sidecar_level(const std::string& file, int given) {
+  if (given >= 0) return given;
+  const auto side = io::read_sidecar(file);
+  if (!side || !side->contains("camera") || !(*side)["camera"].contains("level")) return 0;
+  const json& l = (*side)["camera"]["level"];
+  if (!l.is_number_integer() || l.get<int>() < 0)
+    throw_usage("", io::sidecar_path(file), "camera.level", l.dump(), "must be an integer >= 0");
+  return l.get<int>();
+}
+
 Scored score(const Item& it, const OptionSet& o) {
   Scored s;
   const io::Frame& f = it.frame;
@@ -142,7 +160,15 @@ Scored score(const Item& it, const OptionSet& o) {
   else if (!f.gt_encoding.is_null())
     gt_enc = io::DisparityEncoding::from_json(f.gt_encoding, f.gt);
   cv::Mat gt = io::read_disparity(f.gt, gt_enc);
+  const cv::Size full_size = gt.size();
   cv::Mat est = io::read_disparity(it.estimate);
+  // A level-L estimate is scored on ground truth reduced to level L (only when
+  // the sizes differ: ground truth already at that level has no level in a
+  // bare file's missing sidecar).
+  const int levels = o.get_string("gt_reduce") == "off" || est.size() == gt.size()
+                         ? 0
+                         : sidecar_level(it.estimate, o.get_int("estimate_level")) - sidecar_level(f.gt, -1);
+  if (levels > 0) gt = eval::reduce_ground_truth(gt, levels, o.get_string("gt_reduce"));
   if (est.size() != gt.size())
     throw_usage("", it.estimate, "", "",
                 "size " + std::to_string(est.cols) + "x" + std::to_string(est.rows) + " differs from ground truth " +
@@ -153,9 +179,11 @@ Scored score(const Item& it, const OptionSet& o) {
   cv::Mat primary_mask;
   std::string used = "gt>0";
   s.entry = {{"id", f.id}, {"family", it.family}, {"estimate", it.estimate}, {"gt", f.gt}};
+  if (levels > 0) s.entry["gt_reduced"] = {{"levels", levels}, {"rule", o.get_string("gt_reduce")}};
   json regions = json::object();
   for (const auto& [name, path] : f.masks) {
-    cv::Mat mask = read_mask(path, mask_value, o.get_string("mask_rule") == "nonzero", gt.size());
+    cv::Mat mask = read_mask(path, mask_value, o.get_string("mask_rule") == "nonzero", full_size);
+    if (levels > 0) mask = eval::reduce_mask(mask, levels);
     regions[name] = eval::compute_metrics(est, gt, mask, mo);
     if (name == region) primary_mask = mask, used = name;
   }

@@ -90,7 +90,9 @@ TEST(Streamer, RemovesPixelsBetweenForegroundAndBackground) {
   d(cv::Rect(0, 0, 8, 9)).setTo(40.f);
   d.col(8).setTo(30.f);
   d.col(9).setTo(20.f);
-  StreamerOptions o;  // reach 2, step 1
+  StreamerOptions o;
+  o.rule = "between";
+  o.reach_x = o.reach_y = 2;
   remove_streamers(d, o);
   for (int y = 0; y < 9; ++y) {
     EXPECT_TRUE(std::isnan(d.at<float>(y, 8)));
@@ -113,10 +115,48 @@ TEST(Streamer, DecisionsDoNotDependOnScanOrder) {
   // Both mixed pixels are judged on the input: removing the first does not save the second.
   cv::Mat d = (cv::Mat_<float>(1, 4) << 40.f, 30.f, 20.f, 10.f);
   StreamerOptions o;
-  o.reach = 1;
+  o.rule = "between";
+  o.reach_x = o.reach_y = 1;
+  o.slope_px = 0;
   remove_streamers(d, o);
   EXPECT_TRUE(std::isnan(d.at<float>(0, 1)) && std::isnan(d.at<float>(0, 2)));
   EXPECT_FLOAT_EQ(d.at<float>(0, 0), 40.f);
+}
+
+TEST(Streamer, FarSideRemovesPixelsSnappedToTheBackgroundNextToAnEdge) {
+  // Foreground 40 in columns 0-7; columns 8-9 snapped to the background 10 (the
+  // sad5 error on mixed pixels), then background to column 19.
+  cv::Mat d = constant(9, 20, 10.f);
+  d(cv::Rect(0, 0, 8, 9)).setTo(40.f);
+  StreamerOptions o;
+  o.reach_x = 2, o.reach_y = 0;
+  remove_streamers(d, o);
+  for (int y = 0; y < 9; ++y) {
+    EXPECT_TRUE(std::isnan(d.at<float>(y, 8)) && std::isnan(d.at<float>(y, 9)));
+    EXPECT_FLOAT_EQ(d.at<float>(y, 7), 40.f);   // the near side stays
+    EXPECT_FLOAT_EQ(d.at<float>(y, 10), 10.f);  // beyond the reach
+  }
+  // The same edge along columns, and an invalid far side (sky) changes nothing.
+  cv::Mat c = constant(20, 3, kNan);
+  c(cv::Rect(0, 6, 3, 14)).setTo(30.f);
+  c.row(4).setTo(12.f), c.row(5).setTo(12.f);
+  o.reach_x = 0, o.reach_y = 3;
+  remove_streamers(c, o);
+  EXPECT_TRUE(std::isnan(c.at<float>(4, 1)) && std::isnan(c.at<float>(5, 1)));
+  EXPECT_FLOAT_EQ(c.at<float>(6, 1), 30.f);
+}
+
+TEST(Streamer, SlopeAllowanceSparesTheGroundAtAnyReach) {
+  cv::Mat d(40, 10, CV_32FC1);
+  for (int y = 0; y < 40; ++y) d.row(y).setTo(2.f + 0.49f * y);  // just under slope_px per row
+  const cv::Mat before = d.clone();
+  StreamerOptions o;
+  o.min_step_px = 0, o.reach_y = 30;
+  remove_streamers(d, o);
+  EXPECT_EQ(cv::norm(d, before, cv::NORM_INF), 0.0);
+  o.slope_px = 0.4;  // a steeper surface than the allowance is cut
+  remove_streamers(d, o);
+  EXPECT_GT(cv::norm(d != d), 0.0);
 }
 
 }  // namespace
