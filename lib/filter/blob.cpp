@@ -32,8 +32,10 @@ void remove_blobs(cv::Mat& disp, const BlobOptions& o) {
   // faults than the labelling itself.
   thread_local std::vector<int32_t> label, parent;
   thread_local std::vector<int64_t> area;
+  thread_local std::vector<uint8_t> small;
   label.resize(size_t(W) * H);  // every entry is written below: no zero fill
   parent.assign(1, 0);  // label 0: invalid pixel
+  area.assign(1, 0);
   const float diff = static_cast<float>(o.max_diff_px);
   auto near = [diff](float a, float b) { return std::abs(a - b) <= diff; };  // false when either is NaN
   for (int y = 0; y < H; ++y) {
@@ -49,28 +51,35 @@ void remove_blobs(cv::Mat& disp, const BlobOptions& o) {
       const bool left = x > 0 && l[x - 1] && near(d[x], d[x - 1]);
       const bool above = up && lu[x] && near(d[x], up[x]);
       if (left && above) {
+        ++area[l[x - 1]];
         l[x] = l[x - 1];
         if (lu[x] != l[x - 1]) unite(parent, l[x - 1], lu[x]);
       } else if (left) {
         l[x] = l[x - 1];
+        ++area[l[x]];
       } else if (above) {
         l[x] = lu[x];
+        ++area[l[x]];
       } else {
         l[x] = static_cast<int32_t>(parent.size());
         parent.push_back(l[x]);
+        area.push_back(1);
       }
     }
   }
   for (size_t i = 1; i < parent.size(); ++i) parent[i] = parent[parent[i]];
-  area.assign(parent.size(), 0);
-  for (const int32_t v : label)
-    if (v) ++area[parent[v]];
+  // Areas per provisional label (counted in the first pass), summed into the
+  // roots: one pass over the labels instead of one over the pixels.
+  for (size_t i = parent.size(); i-- > 1;)
+    if (parent[i] != int32_t(i)) area[parent[i]] += area[i];
+  small.assign(parent.size(), 0);
+  for (size_t i = 1; i < parent.size(); ++i) small[i] = area[parent[i]] < o.min_area_px;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int y = 0; y < H; ++y) {
     float* row = disp.ptr<float>(y);
     const int32_t* l = label.data() + size_t(y) * W;
     for (int x = 0; x < W; ++x)
-      if (l[x] && area[parent[l[x]]] < o.min_area_px) row[x] = nan;
+      if (small[l[x]]) row[x] = nan;  // small[0] = 0: invalid pixels stay
   }
 }
 
