@@ -12,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/calib3d.hpp>
+
 #include "bench_support.hpp"
+#include "core/parallel.hpp"
 
 namespace noctua::bench {
 
@@ -51,6 +54,22 @@ void paired_medians(benchmark::State& state, const TableColumns& cols, Theirs&& 
   state.counters[cols.ours_ms] = median(t_ours);
   state.counters[cols.ratio] = median(ratio);
   state.counters["rss_MB"] = rss_mb();
+}
+
+// paired_medians of an OpenCV stereo matcher (theirs, output reused across
+// frames as in a batch) against `ours`, both with `threads` threads.
+template <class Ours>
+void paired_vs_opencv(benchmark::State& state, const TableColumns& cols, int threads, cv::StereoMatcher& theirs,
+                      const Pair& p, Ours&& ours) {
+  cv::Mat out;
+  paired_medians(
+      state, cols,
+      [&] {
+        cv::setNumThreads(threads);
+        theirs.compute(p.left, p.right, out);
+        cv::setNumThreads(-1);
+      },
+      [&] { run_with_threads(threads, ours); });
 }
 
 class TableReporter : public benchmark::ConsoleReporter {

@@ -27,18 +27,10 @@ void run_local(benchmark::State& state, bool five) {
   auto bm = cv::StereoBM::create(ndisp, 9);
   LocalMatcherOptions o;  // 11 x 7, LR check 1 px, equiangular subpixel
   const DisparityRange range{0, ndisp - 1};
-  cv::Mat theirs;
-  noctua::stereo::MatchResult ours;  // reused across frames, as OpenCV reuses `theirs`
-  noctua::bench::paired_medians(
-      state, kColumns,
-      [&] {
-        cv::setNumThreads(threads);
-        bm->compute(p.left, p.right, theirs);
-        cv::setNumThreads(-1);
-      },
-      [&] {
-        noctua::run_with_threads(threads, [&] { noctua::stereo::local_match(p.left, p.right, range, o, five, ours, false); });
-      });
+  noctua::stereo::MatchResult ours;  // reused across frames, as OpenCV reuses its output
+  noctua::bench::paired_vs_opencv(state, kColumns, threads, *bm, p, [&] {
+    noctua::stereo::local_match(p.left, p.right, range, o, five, ours, false);
+  });
   state.counters["peak_MB"] =
       noctua::stereo::local_match_peak_bytes(p.left.size(), p.left.type(), range, o, five, false, threads) / 1048576.0;
 }

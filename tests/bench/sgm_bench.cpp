@@ -36,16 +36,9 @@ void BM_SgmVsSgbm3Way(benchmark::State& state) {
   const DisparityRange range{0, ndisp - 1};  // ndisp values, as OpenCV's numDisparities
   const auto matcher = noctua::stereo::make_sgm_matcher(o);
   const auto plan = noctua::stereo::sgm_plan(p.left.size(), range, o);
-  cv::Mat theirs;
-  noctua::stereo::MatchResult ours;  // reused across frames, as OpenCV reuses `theirs`
-  noctua::bench::paired_medians(
-      state, kColumns,
-      [&] {
-        cv::setNumThreads(threads);
-        sgbm->compute(p.left, p.right, theirs);
-        cv::setNumThreads(-1);
-      },
-      [&] { noctua::run_with_threads(threads, [&] { matcher->compute(p.left, p.right, range, ours, false); }); });
+  noctua::stereo::MatchResult ours;  // reused across frames, as OpenCV reuses its output
+  noctua::bench::paired_vs_opencv(state, kColumns, threads, *sgbm, p,
+                                  [&] { matcher->compute(p.left, p.right, range, ours, false); });
   state.counters["peak_MB"] = plan.peak_bytes / 1048576.0;
 }
 
