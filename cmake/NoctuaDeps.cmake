@@ -37,3 +37,11 @@ find_package(GTest QUIET CONFIG)
 noctua_require(GTest_FOUND "GoogleTest" libgtest-dev)
 find_package(benchmark QUIET CONFIG)
 noctua_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev)
+# OctoMap (liboctomap-dev) is optional: the reference of the grid benchmark and of
+# the occupancy agreement test, which skip loudly without it.
+find_package(octomap QUIET CONFIG)
+if(octomap_FOUND)
+  message(STATUS "OctoMap ${OCTOMAP_VERSION}: grid benchmark and agreement test enabled")
+else()
+  message(STATUS "OctoMap not found (liboctomap-dev): grid benchmark and agreement test skip")
+endif()

@@ -16,6 +16,7 @@ PACKAGES=(
   zlib1g-dev               # PNG structure checks (crc32)
   libgtest-dev             # unit and CLI tests
   libbenchmark-dev         # benchmarks
+  liboctomap-dev           # occupancy reference (grid benchmark and agreement test; optional in CMake)
 )
 
 missing=()

@@ -9,3 +9,7 @@ target_compile_definitions(cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR
 noctua_add_test(rig_cli_test SOURCES cli_helpers.cpp rig_cli_test.cpp LIBS noctua_io)
 add_dependencies(rig_cli_test noctua-rig)
 target_compile_definitions(rig_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-grid has its own executable: it needs only noctua-synth and itself.
+noctua_add_test(grid_cli_test SOURCES cli_helpers.cpp grid_cli_test.cpp LIBS noctua_io)
+add_dependencies(grid_cli_test noctua-grid noctua-synth)
+target_compile_definitions(grid_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

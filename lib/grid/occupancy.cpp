@@ -1,0 +1,358 @@
+#include "grid/occupancy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+#include "grid/dda.hpp"
+
+namespace noctua::grid {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kRowsPerChunk = 8;        // disparity rows per task (fixed: thread-count independent)
+constexpr size_t kPointsPerChunk = 4096;
+
+std::string violation(const std::string& key, double v, const std::string& why) {
+  std::ostringstream s;
+  s << key << " = " << v << ": " << why;
+  return s.str();
+}
+
+// Atomic maximum on a plain byte: the order in which rays arrive cannot change
+// the result. The first load avoids writing (and so bouncing the cache line
+// between cores) in the common case of a voxel already marked, e.g. near the
+// camera where thousands of rays share voxels.
+inline void mark_max(uint8_t* m, uint8_t code) {
+  uint8_t cur = __atomic_load_n(m, __ATOMIC_RELAXED);
+  while (cur < code && !__atomic_compare_exchange_n(m, &cur, code, true, __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
+  }
+}
+
+struct ChunkSums {
+  FrameStats stats;
+  double z_lo = kInf, z_hi = -kInf;  // z range of the chunk's rays (map frame)
+};
+
+}  // namespace
+
+std::vector<std::string> OccupancyOptions::violations(const std::string& p) const {
+  std::vector<std::string> v;
+  const double lo[3] = {x_min, y_min, z_min}, hi[3] = {x_max, y_max, z_max};
+  const char* axis[3] = {"x", "y", "z"};
+  double voxels = 1;
+  for (int a = 0; a < 3; ++a) {
+    const std::string key = p + axis[a] + "_max";
+    if (!(std::isfinite(lo[a]) && std::isfinite(hi[a]) && hi[a] > lo[a])) {
+      v.push_back(violation(key, hi[a], std::string("must be finite and greater than ") + axis[a] + "_min"));
+      continue;
+    }
+    const double n = std::ceil((hi[a] - lo[a]) / resolution_m);
+    voxels *= n;
+    if (n > 4096) v.push_back(violation(key, hi[a], "box side is more than 4096 voxels of resolution_m"));
+  }
+  if (voxels > double(1u << 31)) v.push_back(violation(p + "resolution_m", resolution_m, "box is more than 2^31 voxels"));
+  if (!(free_thresh < occupied_thresh))
+    v.push_back(violation(p + "free_thresh", free_thresh, "must be less than occupied_thresh"));
+  for (auto& s : model.violations(p)) v.push_back(std::move(s));
+  return v;
+}
+
+struct OccupancyMap::Ray {
+  cv::Vec3d o, d;        // origin and unit direction, map frame
+  double t0 = 0, t1 = 0;  // traversal interval, m along d
+  double r = -1, s = 0;   // measured range and its sigma (r < 0: no hit)
+  double free_end = kInf;  // voxels ending before this are free
+  double min_clear = 0;
+};
+
+OccupancyMap::OccupancyMap(const OccupancyOptions& options)
+    : opt_(options), codec_(options.model) {
+  throw_violations("occupancy", opt_.violations());
+  const SensorModel& m = opt_.model;
+  for (int k = 0; k <= int(std::ceil(m.hit_sigmas * kHitTableSteps)); ++k) {
+    const double q = double(k) / kHitTableSteps;  // distance in sigmas; r = 1, s = 1
+    front_codes_.push_back(codec_.encode(m.update(1 - q - 1e-3, 1 - q, 1, 1)));
+    behind_codes_.push_back(codec_.encode(m.update(1 + q, 1 + q + 1e-3, 1, 1)));
+  }
+  geo_ = GridGeometry::from_extent({opt_.x_min, opt_.y_min, opt_.z_min}, {opt_.x_max, opt_.y_max, opt_.z_max},
+                                   opt_.resolution_m);
+  log_odds_.assign(geo_.size(), std::numeric_limits<float>::quiet_NaN());
+  marks_.assign(geo_.size(), 0);
+}
+
+uint8_t OccupancyMap::hit_code(double te, double tx, double r, double steps_per_m) const {
+  if (te <= r && r <= tx) return 255;  // L_hit
+  const bool front = tx < r;
+  if (steps_per_m <= 0) return front ? 1 : codec_.encode(0);
+  const size_t k = size_t((front ? r - tx : te - r) * steps_per_m + 0.5);
+  if (k >= front_codes_.size()) return front ? 1 : codec_.encode(0);
+  return front ? front_codes_[k] : behind_codes_[k];
+}
+
+void OccupancyMap::cast(const Ray& ray) {
+  uint8_t* marks = marks_.data();
+  const double steps_per_m = ray.s > 0 ? kHitTableSteps / ray.s : 0;  // table steps per metre of range
+  traverse(geo_, ray.o, ray.d, ray.t0, ray.t1, [&](size_t idx, double te, double tx) {
+    if (tx < ray.free_end) {
+      // A hit closer than min_clear_m starts its traversal early; the free
+      // voxels on the way are not updated.
+      if (tx > ray.min_clear) mark_max(marks + idx, 1);
+    } else {
+      mark_max(marks + idx, hit_code(te, tx, ray.r, steps_per_m));
+    }
+    return true;
+  });
+}
+
+size_t OccupancyMap::apply(int z0, int z1) {
+  if (z1 < z0) return 0;
+  const size_t layer = size_t(geo_.nx) * size_t(geo_.ny);
+  std::vector<size_t> counts(size_t(z1 - z0 + 1), 0);
+  const float lo = codec_.clamp_lo(), hi = codec_.clamp_hi();
+  parallel_for_each_index(counts.size(), [&](size_t k) {
+    const size_t base = (size_t(z0) + k) * layer;
+    float* L = log_odds_.data() + base;
+    uint8_t* m = marks_.data() + base;
+    size_t c = 0;
+    for (size_t i = 0; i < layer; i += 8) {
+      uint64_t word = 0;
+      const size_t n = std::min<size_t>(8, layer - i);
+      std::memcpy(&word, m + i, n);
+      if (!word) continue;  // most voxels of a layer are untouched
+      for (size_t j = i; j < i + n; ++j) {
+        if (!m[j]) continue;
+        const float prev = std::isnan(L[j]) ? 0.f : L[j];
+        L[j] = std::clamp(prev + codec_.decode(m[j]), lo, hi);
+        m[j] = 0;
+        ++c;
+      }
+    }
+    counts[k] = c;
+  });
+  size_t total = 0;
+  for (size_t c : counts) total += c;
+  return total;
+}
+
+// Free-space ray bundling (docs/noctua-grid.md). Neighbouring pixel rays are
+// t / fx apart at range t: at 20 m and fx = 765 px, 2.6 cm, a quarter of a voxel,
+// so casting every ray from the camera repeats each voxel crossing about 20 times.
+// Instead the image is split into blocks of s x s pixels (s = 64, 32, ..., 2); the
+// ray of a block's centre pixel clears space from where its parent block's ray
+// stopped to min(R_s, the smallest free-space end of any pixel in the block),
+// where R_s = ray_spacing_voxels * resolution * fx / s is the range up to which
+// rays s pixels apart are at most that many voxels apart. Each pixel's own ray
+// then starts where its 2 x 2 block's ray stopped. Every cast segment lies on a
+// real pixel ray before that pixel's own free-space end, so bundling never
+// clears a voxel the per-ray model would not, and hits are always per pixel; it
+// can only miss a few free voxels between bundle rays (ray_spacing_voxels = 0:
+// no bundling, every ray cast whole).
+namespace {
+constexpr int kTopBlock = 64;
+}
+
+FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo::StereoGeometry& cam,
+                                          const Rigid& world_from_camera) {
+  if (disparity.empty() || disparity.type() != CV_32FC1)
+    throw_usage("occupancy", "", "disparity", "", "must be a non-empty one-channel float image");
+  throw_violations("occupancy: camera", cam.violations());
+  const int rows = disparity.rows, cols = disparity.cols;
+  const size_t chunks = size_t((rows + kRowsPerChunk - 1) / kRowsPerChunk);
+  const cv::Matx33d& R = world_from_camera.R;
+  const cv::Vec3d o = world_from_camera.t;
+  const cv::Vec3d c0(R(0, 0), R(1, 0), R(2, 0)), c1(R(0, 1), R(1, 1), R(2, 1)), c2(R(0, 2), R(1, 2), R(2, 2));
+  const double fb = cam.fx * cam.baseline_m;
+  // The ray of pixel (u, v); returns false when the pixel casts nothing.
+  auto make_ray = [&](int u, int v, Ray& ray, int& kind) {
+    const double xn = (u - cam.cx) / cam.fx, yn = (v - cam.cy) / cam.fy;
+    const double norm = std::sqrt(xn * xn + yn * yn + 1);  // range per unit depth
+    const double dd = double(disparity.at<float>(v, u)) + cam.doffs;
+    ray.o = o;
+    ray.min_clear = opt_.min_clear_m;
+    ray.d = (c0 * xn + c1 * yn + c2) * (1 / norm);
+    ray.r = -1, ray.s = 0, ray.free_end = kInf;
+    ray.t0 = opt_.min_clear_m;
+    if (std::isfinite(dd) && dd > 0) {
+      const double z = fb / dd, r = z * norm;
+      if (r <= opt_.max_range_m) {
+        ray.r = r;
+        ray.s = depth_sigma(z, opt_.subpixel_sigma_px, cam.fx, cam.baseline_m) * norm;
+        const double reach = opt_.model.hit_sigmas * ray.s;
+        ray.free_end = r - reach;
+        // Start before the hit region even inside min_clear_m (one voxel early, so a
+        // point model's hit region of zero length is still traversed).
+        ray.t0 = std::min(opt_.min_clear_m, std::max(0.0, r - reach - geo_.resolution));
+        ray.t1 = r + reach;
+        kind = 0;
+        return true;
+      }
+      ray.t1 = opt_.max_range_m;
+      kind = 1;
+      return true;
+    }
+    if (opt_.clear_range_m > 0) {
+      ray.t1 = std::min(opt_.clear_range_m, opt_.max_range_m);
+      kind = 2;
+      return true;
+    }
+    return false;
+  };
+  // Free-space end per pixel (0 where the pixel casts nothing), then per block.
+  const bool bundle = opt_.ray_spacing_voxels > 0;
+  std::vector<cv::Mat> block_min;  // [k]: blocks of 2^(k+1) pixels
+  std::vector<cv::Mat> block_end;  // where level k's ray stops
+  if (bundle) {
+    cv::Mat fe(rows, cols, CV_32FC1);
+    parallel_for_each_index(chunks, [&](size_t k) {
+      Ray ray;
+      int kind;
+      const int v1 = std::min(rows, int(k + 1) * kRowsPerChunk);
+      for (int v = int(k) * kRowsPerChunk; v < v1; ++v)
+        for (int u = 0; u < cols; ++u)
+          fe.at<float>(v, u) = make_ray(u, v, ray, kind) ? float(std::min(ray.free_end, ray.t1)) : 0.f;
+    });
+    cv::Mat prev = fe;
+    for (int s = 2; s <= kTopBlock; s *= 2) {
+      cv::Mat m((prev.rows + 1) / 2, (prev.cols + 1) / 2, CV_32FC1);
+      for (int j = 0; j < m.rows; ++j)
+        for (int i = 0; i < m.cols; ++i) {
+          float best = prev.at<float>(2 * j, 2 * i);
+          if (2 * i + 1 < prev.cols) best = std::min(best, prev.at<float>(2 * j, 2 * i + 1));
+          if (2 * j + 1 < prev.rows) {
+            best = std::min(best, prev.at<float>(2 * j + 1, 2 * i));
+            if (2 * i + 1 < prev.cols) best = std::min(best, prev.at<float>(2 * j + 1, 2 * i + 1));
+          }
+          m.at<float>(j, i) = best;
+        }
+      block_min.push_back(m);
+      prev = m;
+    }
+    // Ends, top level first: a block's ray starts where its parent's stopped.
+    block_end.resize(block_min.size());
+    for (int k = int(block_min.size()) - 1; k >= 0; --k) {
+      const double s = double(2 << k);
+      const double reach = opt_.ray_spacing_voxels * geo_.resolution * cam.fx / s;
+      cv::Mat e(block_min[k].size(), CV_32FC1);
+      for (int j = 0; j < e.rows; ++j)
+        for (int i = 0; i < e.cols; ++i) {
+          const double start = k + 1 < int(block_min.size()) ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
+          e.at<float>(j, i) = float(std::max(start, std::min(reach, double(block_min[k].at<float>(j, i)))));
+        }
+      block_end[k] = e;
+    }
+    // Cast the block rays (free space only), one task per block row of each level.
+    std::vector<std::pair<int, int>> tasks;  // (level, block row)
+    for (int k = 0; k < int(block_end.size()); ++k)
+      for (int j = 0; j < block_end[k].rows; ++j) tasks.emplace_back(k, j);
+    parallel_for_each_index(tasks.size(), [&](size_t t) {
+      const auto [k, j] = tasks[t];
+      const int s = 2 << k;
+      Ray ray;
+      int kind;
+      for (int i = 0; i < block_end[k].cols; ++i) {
+        const double start = k + 1 < int(block_end.size()) ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
+        const double end = block_end[k].at<float>(j, i);
+        if (end <= std::max(start, opt_.min_clear_m)) continue;
+        const int u = std::min(i * s + s / 2, cols - 1), v = std::min(j * s + s / 2, rows - 1);
+        if (!make_ray(u, v, ray, kind)) continue;
+        ray.t0 = std::max(start, opt_.min_clear_m);
+        ray.t1 = end;
+        ray.r = -1, ray.free_end = kInf;
+        cast(ray);
+      }
+    });
+  }
+  std::vector<ChunkSums> sums(chunks);
+  parallel_for_each_index(chunks, [&](size_t k) {
+    ChunkSums& cs = sums[k];
+    Ray ray;
+    int kind = 0;
+    const int v1 = std::min(rows, int(k + 1) * kRowsPerChunk);
+    for (int v = int(k) * kRowsPerChunk; v < v1; ++v)
+      for (int u = 0; u < cols; ++u) {
+        if (!make_ray(u, v, ray, kind)) continue;
+        ++cs.stats.rays;
+        if (kind == 0) ++cs.stats.hits;
+        else if (kind == 1) ++cs.stats.far;
+        else ++cs.stats.cleared_invalid;
+        if (ray.t1 <= ray.t0) continue;
+        for (double t : {ray.t0, ray.t1}) {
+          const double zz = o[2] + t * ray.d[2];
+          cs.z_lo = std::min(cs.z_lo, zz), cs.z_hi = std::max(cs.z_hi, zz);
+        }
+        if (bundle) {
+          // Continue from the 2 x 2 block's ray; a hit region is always cast whole.
+          const double start = block_end[0].at<float>(v / 2, u / 2);
+          ray.t0 = std::max(ray.t0, start);
+          if (kind == 0) ray.t0 = std::min(ray.t0, std::max(0.0, ray.free_end - geo_.resolution));
+          if (ray.t1 <= ray.t0) continue;
+        }
+        cast(ray);
+      }
+  });
+  FrameStats total;
+  double z_lo = kInf, z_hi = -kInf;
+  for (const ChunkSums& cs : sums) {
+    total.rays += cs.stats.rays, total.hits += cs.stats.hits, total.far += cs.stats.far;
+    total.cleared_invalid += cs.stats.cleared_invalid;
+    z_lo = std::min(z_lo, cs.z_lo), z_hi = std::max(z_hi, cs.z_hi);
+  }
+  auto layer_of = [&](double z) {
+    return std::clamp(int(std::floor((z - geo_.min_corner[2]) / geo_.resolution)), 0, geo_.nz - 1);
+  };
+  if (z_lo <= z_hi) total.updated_voxels = apply(layer_of(z_lo), layer_of(z_hi));
+  return total;
+}
+
+FrameStats OccupancyMap::insert_points(const std::vector<cv::Point3f>& points, const cv::Vec3d& origin) {
+  const size_t chunks = (points.size() + kPointsPerChunk - 1) / kPointsPerChunk;
+  std::vector<ChunkSums> sums(chunks);
+  parallel_for_each_index(chunks, [&](size_t k) {
+    ChunkSums& cs = sums[k];
+    Ray ray;
+    ray.o = origin;
+    ray.min_clear = opt_.min_clear_m;
+    const size_t i1 = std::min(points.size(), (k + 1) * kPointsPerChunk);
+    for (size_t i = k * kPointsPerChunk; i < i1; ++i) {
+      const cv::Vec3d p(points[i].x, points[i].y, points[i].z);
+      const cv::Vec3d dv = p - origin;
+      const double r = cv::norm(dv);
+      if (!std::isfinite(r) || r <= 0) continue;
+      ray.d = dv * (1 / r);
+      ++cs.stats.rays;
+      if (r <= opt_.max_range_m) {
+        ray.r = r, ray.free_end = r, ray.t1 = r;
+        ray.t0 = std::min(opt_.min_clear_m, std::max(0.0, r - geo_.resolution));
+        ++cs.stats.hits;
+      } else {
+        ray.r = -1, ray.free_end = kInf, ray.t1 = opt_.max_range_m, ray.t0 = opt_.min_clear_m;
+        ++cs.stats.far;
+      }
+      if (ray.t1 <= ray.t0) continue;
+      for (double t : {ray.t0, ray.t1}) {
+        const double zz = origin[2] + t * ray.d[2];
+        cs.z_lo = std::min(cs.z_lo, zz), cs.z_hi = std::max(cs.z_hi, zz);
+      }
+      cast(ray);
+    }
+  });
+  FrameStats total;
+  double z_lo = kInf, z_hi = -kInf;
+  for (const ChunkSums& cs : sums) {
+    total.rays += cs.stats.rays, total.hits += cs.stats.hits, total.far += cs.stats.far;
+    z_lo = std::min(z_lo, cs.z_lo), z_hi = std::max(z_hi, cs.z_hi);
+  }
+  auto layer_of = [&](double z) {
+    return std::clamp(int(std::floor((z - geo_.min_corner[2]) / geo_.resolution)), 0, geo_.nz - 1);
+  };
+  if (z_lo <= z_hi) total.updated_voxels = apply(layer_of(z_lo), layer_of(z_hi));
+  return total;
+}
+
+}  // namespace noctua::grid

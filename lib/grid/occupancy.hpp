@@ -1,0 +1,127 @@
+#pragma once
+// 3D occupancy map from stereo: a dense local voxel box (GridGeometry) of clamped
+// log-odds, updated per frame by casting one ray per pixel with a 3D DDA through
+// the inverse sensor model of sensor_model.hpp.
+//
+// Why dense: at the speed target (640x512 frame, 20 m range, 0.1 m voxels) a frame
+// touches about 30-50 million voxel crossings; a flat array makes each crossing
+// one byte compare in cache, where a hash or octree lookup per crossing (OctoMap)
+// costs 10-100x more. A 40 x 40 x 6 m box is 9.6 M voxels (about 48 MB).
+//
+// Per-frame semantics (as OctoMap's insertPointCloud): every voxel is updated at
+// most once per frame, with the largest update any ray of the frame gives it (so
+// a voxel hit by one ray and crossed by others is a hit, "occupied beats free").
+// Rays mark a per-voxel byte (UpdateCodec) with an atomic maximum, then one pass
+// adds the marked updates. A maximum does not depend on the order of the rays,
+// so maps are identical for 1 and N threads.
+//
+// Rays per pixel of a disparity frame (camera model of the disparity image):
+//   - valid disparity d (d + doffs > 0), range r along the ray <= max_range_m:
+//     free space from min_clear_m to r, the hit model around r with
+//     s = sigma_z * (r / Z), sigma_z = Z^2 subpixel_sigma_px / (fx B);
+//   - valid disparity beyond max_range_m: free space from min_clear_m to
+//     max_range_m (as OctoMap's maxrange), no hit;
+//   - no disparity (NaN, inf, d + doffs <= 0): free space from min_clear_m to
+//     clear_range_m when clear_range_m > 0 (e.g. sky), else nothing.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/option_binding.hpp"
+#include "core/rigid.hpp"
+#include "grid/grid_geometry.hpp"
+#include "grid/sensor_model.hpp"
+#include "stereo/range.hpp"
+
+namespace noctua::grid {
+
+struct OccupancyOptions {
+  double resolution_m = 0.1;  // voxel edge
+  double x_min = -20, x_max = 20, y_min = -20, y_max = 20, z_min = -2, z_max = 4;  // map box, map frame, m
+  double max_range_m = 20;    // rays are cut here (points beyond only clear space)
+  double min_clear_m = 0.5;   // no free-space update closer than this to the camera
+  double clear_range_m = 0;   // free-space rays of pixels without disparity (0 = none)
+  double subpixel_sigma_px = 0.25;  // disparity standard deviation of the matcher
+  double ray_spacing_voxels = 1.0;  // free-space bundling: max bundle ray spacing (0 = every ray whole)
+  SensorModel model;
+  double occupied_thresh = 0.65;  // exports: occupied when p > this (map_server's default)
+  double free_thresh = 0.196;     // exports: free when p < this (map_server's default)
+
+  template <class V>
+  void visit(V& v) {
+    v("resolution_m", resolution_m, Meta("Voxel edge length").in("m").range(0.005, 10));
+    v("x_min", x_min, Meta("Map box lower x (map frame)").in("m"));
+    v("x_max", x_max, Meta("Map box upper x").in("m"));
+    v("y_min", y_min, Meta("Map box lower y").in("m"));
+    v("y_max", y_max, Meta("Map box upper y").in("m"));
+    v("z_min", z_min, Meta("Map box lower z").in("m"));
+    v("z_max", z_max, Meta("Map box upper z").in("m"));
+    v("max_range_m", max_range_m, Meta("Rays end here; farther points only clear space").in("m").range(0.01, 1e4));
+    v("min_clear_m", min_clear_m, Meta("No free-space update closer to the camera than this").in("m").range(0, 1e4));
+    v("clear_range_m", clear_range_m,
+      Meta("Pixels without disparity clear space up to this range (0 = they update nothing)").in("m").range(0, 1e4));
+    v("subpixel_sigma_px", subpixel_sigma_px,
+      Meta("Disparity standard deviation; sets the hit spread sigma_z = Z^2 sigma_d / (f B)").in("px").range(0, 10));
+    v("ray_spacing_voxels", ray_spacing_voxels,
+      Meta("Free-space ray bundling: largest spacing of bundle rays, in voxels (0 = cast every ray whole)")
+          .range(0, 4));
+    v("prob_hit", model.prob_hit, Meta("Occupancy probability of a voxel holding a measurement").range(0, 1));
+    v("prob_miss", model.prob_miss, Meta("Occupancy probability of a voxel a ray passes through").range(0, 1));
+    v("clamp_min", model.clamp_min, Meta("Lower bound of a voxel's probability").range(0, 1));
+    v("clamp_max", model.clamp_max, Meta("Upper bound of a voxel's probability").range(0, 1));
+    v("hit_sigmas", model.hit_sigmas, Meta("Half-width of the hit region in range standard deviations").range(0, 10));
+    v("occupied_thresh", occupied_thresh, Meta("Exports: occupied when p > this").range(0, 1));
+    v("free_thresh", free_thresh, Meta("Exports: free when p < this").range(0, 1));
+  }
+  // Every violation "occupancy.<key> = <value>: <why>" (box sides positive and at
+  // most 4096 voxels, at most 2^31 voxels, free_thresh < occupied_thresh, model).
+  std::vector<std::string> violations(const std::string& prefix = "occupancy.") const;
+};
+
+struct FrameStats {
+  size_t rays = 0, hits = 0, far = 0, cleared_invalid = 0;  // per kind of pixel above
+  size_t updated_voxels = 0;
+};
+
+class OccupancyMap {
+ public:
+  // Throws a usage Error listing every violation of `options`.
+  explicit OccupancyMap(const OccupancyOptions& options);
+
+  const OccupancyOptions& options() const { return opt_; }
+  const GridGeometry& geometry() const { return geo_; }
+  // Clamped log-odds per voxel (GridGeometry index); NaN = never observed.
+  const std::vector<float>& log_odds() const { return log_odds_; }
+
+  // Integrates one left-view disparity frame (CV_32FC1, NaN = none) whose camera
+  // model is `cam` (values for this image) taken from `world_from_camera`
+  // (camera x right, y down, z forward). Throws a usage Error on a bad image type
+  // or camera model. Uses the calling TBB arena's threads.
+  FrameStats insert_disparity(const cv::Mat& disparity, const stereo::StereoGeometry& cam,
+                              const Rigid& world_from_camera);
+
+  // Integrates a point cloud (map frame) seen from `origin` with the point model
+  // (s = 0): OctoMap's insertPointCloud semantics plus min_clear_m.
+  FrameStats insert_points(const std::vector<cv::Point3f>& points, const cv::Vec3d& origin);
+
+ private:
+  struct Ray;
+  void cast(const Ray& ray);
+  // Adds the marked updates of voxel layers [z0, z1] and clears the marks.
+  size_t apply(int z0, int z1);
+
+  OccupancyOptions opt_;
+  GridGeometry geo_;
+  UpdateCodec codec_;
+  // Update codes of the hit model by distance from the measurement in range
+  // sigmas, tabulated at 1/kHitTableSteps sigma (no exp per voxel), in front and behind.
+  static constexpr int kHitTableSteps = 32;
+  std::vector<uint8_t> front_codes_, behind_codes_;
+  uint8_t hit_code(double t_enter, double t_exit, double r, double steps_per_m) const;
+  std::vector<float> log_odds_;
+  // Per-frame update codes, 0 between frames. Plain bytes accessed with GCC's
+  // __atomic builtins while rays run (so the apply pass can scan 8 at a time).
+  std::vector<uint8_t> marks_;
+};
+
+}  // namespace noctua::grid

@@ -1,0 +1,94 @@
+#include "grid/projection.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "grid/sensor_model.hpp"
+
+namespace noctua::grid {
+
+cv::Mat project_max_probability(const GridGeometry& g, const std::vector<float>& log_odds, double z_min,
+                                double z_max) {
+  // Layers whose centre lies in the band.
+  const int k0 = std::max(0, int(std::ceil((z_min - g.min_corner[2]) / g.resolution - 0.5)));
+  const int k1 = std::min(g.nz - 1, int(std::floor((z_max - g.min_corner[2]) / g.resolution - 0.5)));
+  if (k1 < k0) {
+    std::ostringstream v;
+    v << z_min << ".." << z_max;
+    throw_usage("projection", "", "projection.z_min", v.str(), "the band holds no voxel centre of the map box");
+  }
+  cv::Mat out(g.ny, g.nx, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  for (int iz = k0; iz <= k1; ++iz)
+    for (int iy = 0; iy < g.ny; ++iy) {
+      float* row = out.ptr<float>(g.ny - 1 - iy);
+      const float* L = log_odds.data() + g.index(0, iy, iz);
+      for (int ix = 0; ix < g.nx; ++ix) {
+        if (std::isnan(L[ix])) continue;
+        // max over log-odds = max over probabilities (monotone); NaN compares false.
+        if (!(row[ix] >= L[ix])) row[ix] = L[ix];
+      }
+    }
+  for (int j = 0; j < out.rows; ++j) {
+    float* row = out.ptr<float>(j);
+    for (int i = 0; i < out.cols; ++i)
+      if (!std::isnan(row[i])) row[i] = float(probability(row[i]));
+  }
+  return out;
+}
+
+cv::Mat costmap_image(const cv::Mat& p, double occupied_thresh, double free_thresh) {
+  cv::Mat out(p.size(), CV_8UC1);
+  for (int j = 0; j < p.rows; ++j) {
+    const float* in = p.ptr<float>(j);
+    uint8_t* o = out.ptr<uint8_t>(j);
+    for (int i = 0; i < p.cols; ++i) o[i] = in[i] > occupied_thresh ? 0 : in[i] < free_thresh ? 254 : 205;
+  }
+  return out;
+}
+
+std::string costmap_yaml(const std::string& image_file, const GridGeometry& g, double occupied_thresh,
+                         double free_thresh) {
+  std::ostringstream y;
+  y << std::setprecision(9);
+  y << "image: " << image_file << "\n"
+    << "mode: trinary\n"
+    << "resolution: " << g.resolution << "\n"
+    << "origin: [" << g.min_corner[0] << ", " << g.min_corner[1] << ", 0.0]\n"
+    << "negate: 0\n"
+    << "occupied_thresh: " << occupied_thresh << "\n"
+    << "free_thresh: " << free_thresh << "\n";
+  return y.str();
+}
+
+void occupied_voxels(const GridGeometry& g, const std::vector<float>& log_odds, double thresh,
+                     std::vector<cv::Point3f>& centres, std::vector<float>& prob) {
+  centres.clear(), prob.clear();
+  const float l_thresh = float(logit(thresh));
+  for (int iz = 0; iz < g.nz; ++iz)
+    for (int iy = 0; iy < g.ny; ++iy) {
+      const float* L = log_odds.data() + g.index(0, iy, iz);
+      for (int ix = 0; ix < g.nx; ++ix)
+        if (L[ix] > l_thresh) {
+          const cv::Vec3d c = g.centre(ix, iy, iz);
+          centres.emplace_back(float(c[0]), float(c[1]), float(c[2]));
+          prob.push_back(float(probability(L[ix])));
+        }
+    }
+}
+
+VoxelCounts count_voxels(const std::vector<float>& log_odds, double occupied_thresh, double free_thresh) {
+  VoxelCounts c;
+  const float lo = float(logit(occupied_thresh)), lf = float(logit(free_thresh));
+  for (float l : log_odds) {
+    if (std::isnan(l)) continue;
+    ++c.known;
+    c.occupied += l > lo;
+    c.free += l < lf;
+  }
+  return c;
+}
+
+}  // namespace noctua::grid

@@ -1,0 +1,135 @@
+// noctua-grid as a user runs it: a small noctua-synth road (three barrels) with
+// its ground-truth disparity and poses into `noctua-grid occupancy`; the barrels
+// must be occupied and the road in front free in the costmap; identical maps for
+// 1 and 2 threads; bad input as one line; no silent overwrite.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cli_helpers.hpp"
+#include "io/image_io.hpp"
+#include "io/point_cloud.hpp"
+
+namespace noctua::cli_test {
+namespace {
+using nlohmann::json;
+
+const char* kScene = R"({
+  "version": 1, "seed": 5,
+  "materials": {"dirt": {"albedo": 0.3, "texture": {"scale_m": 0.5, "contrast": 0.5}},
+                "barrel": {"albedo": 0.5, "texture": {"scale_m": 0.2, "contrast": 0.5}}},
+  "terrain": {"material": "dirt", "roughness_m": 0.01, "x_range": [-5, 60], "y_range": [-20, 20]},
+  "objects": [
+    {"type": "cylinder", "name": "barrel-8m", "position": [8, 1.2, 0], "radius": 0.29, "height": 0.88, "material": "barrel"},
+    {"type": "cylinder", "name": "barrel-11m", "position": [11, -1.5, 0], "radius": 0.29, "height": 0.88, "material": "barrel"},
+    {"type": "cylinder", "name": "barrel-14m", "position": [14, 0.5, 0], "radius": 0.29, "height": 0.88, "material": "barrel"}],
+  "rigs": [{"name": "cam", "modality": "visible", "width": 240, "height": 180, "focal_px": 220,
+            "baseline_m": 0.5, "mount_m": [0, 0.25, 1.55], "mount_rpy_deg": [0, 4, 0]}],
+  "trajectory": {"type": "constant_velocity", "speed_mps": 1.0},
+  "sequence": {"frames": 2, "fps": 10},
+  "grid": {"origin": [0, -5], "size_m": [20, 10], "resolution_m": 0.2}
+})";
+
+struct Rendered {
+  std::string manifest, gt;
+};
+
+Rendered render(const TempDir& dir) {
+  write_file(dir / "scene.json", kScene);
+  RunResult r = run_tool("noctua-synth", {dir / "scene.json", "--out", dir / "synth", "--supersampling", "1"});
+  EXPECT_EQ(r.exit_code, 0) << r.describe();
+  return {dir / "synth/cam/manifest.json", dir / "synth/cam/gt"};
+}
+
+std::vector<std::string> grid_args(const Rendered& in, const std::string& out) {
+  return {"occupancy", "--manifest", in.manifest, "--input", in.gt, "--out", out,
+          "--set", "occupancy.x_min=-2", "--set", "occupancy.x_max=22",
+          "--set", "occupancy.y_min=-8", "--set", "occupancy.y_max=8",
+          "--set", "occupancy.z_min=-1", "--set", "occupancy.z_max=3"};
+}
+
+TEST(cli_test_grid, BarrelsOccupiedRoadFree) {
+  TempDir dir;
+  const Rendered in = render(dir);
+  const std::string out = dir / "grid";
+  // Two frames give at most two misses (p = 0.31), and the topmost voxels a frame
+  // sees are seen by one frame only (p = 0.4): above map_server's free_thresh
+  // 0.196, so "free" here is "seen free, never hit".
+  auto args = grid_args(in, out);
+  args.insert(args.end(), {"--set", "occupancy.free_thresh=0.45"});
+  RunResult r = run_tool("noctua-grid", args);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(r.json()["frames"], 2);
+  for (const char* f : {"occupancy.exr", "occupancy.exr.json", "costmap.png", "costmap.png.json", "costmap.yaml",
+                        "occupied.ply", "occupied.ply.json", "map.json"})
+    EXPECT_TRUE(exists(out + "/" + f)) << f;
+  const std::string yaml = read_file(out + "/costmap.yaml");
+  EXPECT_TRUE(contains(yaml, "image: costmap.png")) << yaml;
+  EXPECT_TRUE(contains(yaml, "resolution: 0.1")) << yaml;
+  EXPECT_TRUE(contains(yaml, "origin: [-2, -8, 0.0]")) << yaml;
+  EXPECT_TRUE(contains(yaml, "negate: 0")) << yaml;
+  EXPECT_TRUE(contains(yaml, "free_thresh: 0.45")) << yaml;
+  const json map = read_json(out + "/map.json");
+  EXPECT_EQ(map["grid"]["voxels"], json({240, 160, 40}));
+  EXPECT_GT(map["stats"]["occupied_voxels"].get<int>(), 0);
+
+  const cv::Mat cost = io::read_image(out + "/costmap.png");
+  ASSERT_EQ(cost.type(), CV_8UC1);
+  ASSERT_EQ(cost.cols, 240);
+  ASSERT_EQ(cost.rows, 160);
+  auto px = [&](double x, double y) { return int(cost.at<uint8_t>(int((8 - y) / 0.1), int((x + 2) / 0.1))); };
+  // Each barrel: some cell within its radius is black (occupied).
+  for (auto [bx, by] : {std::pair{8.0, 1.2}, std::pair{11.0, -1.5}, std::pair{14.0, 0.5}}) {
+    int darkest = 255;
+    for (double dx = -0.3; dx <= 0.31; dx += 0.1)
+      for (double dy = -0.3; dy <= 0.31; dy += 0.1) darkest = std::min(darkest, px(bx + dx, by + dy));
+    EXPECT_EQ(darkest, 0) << "barrel at " << bx << ", " << by;
+  }
+  // The road ahead of the camera and between the barrels: white (free).
+  for (double x : {4.5, 5.5, 6.5, 7.5, 9.5}) EXPECT_EQ(px(x, -0.3), 254) << x;
+  EXPECT_EQ(px(-1.5, 0), 205);  // behind the camera: unknown
+  // Occupied voxel centres include the first barrel's front.
+  const io::CloudFile ply = io::read_ply(out + "/occupied.ply");
+  ASSERT_FALSE(ply.xyz.empty());
+  bool near_barrel = false;
+  for (const auto& p : ply.xyz) near_barrel = near_barrel || std::hypot(p.x - 8.0, p.y - 1.2) < 0.45;
+  EXPECT_TRUE(near_barrel);
+}
+
+TEST(cli_test_grid, SameMapForOneAndTwoThreadsAndNoSilentOverwrite) {
+  TempDir dir;
+  const Rendered in = render(dir);
+  auto a = grid_args(in, dir / "a"), b = grid_args(in, dir / "b");
+  a.insert(a.end(), {"--threads", "1"});
+  b.insert(b.end(), {"--threads", "2"});
+  ASSERT_EQ(run_tool("noctua-grid", a).exit_code, 0);
+  ASSERT_EQ(run_tool("noctua-grid", b).exit_code, 0);
+  for (const char* f : {"costmap.png", "occupancy.exr", "occupied.ply"}) EXPECT_TRUE(same_bytes(dir / "a/" + f, dir / "b/" + f)) << f;
+  RunResult again = run_tool("noctua-grid", a);
+  EXPECT_EQ(again.exit_code, 2);
+  expect_one_line_naming(again, {"--overwrite"});
+  a.push_back("--resume");
+  RunResult resumed = run_tool("noctua-grid", a);
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.describe();
+  EXPECT_EQ(resumed.json()["skipped"], true);
+}
+
+TEST(cli_test_grid, BadInputIsOneLine) {
+  TempDir dir;
+  const Rendered in = render(dir);
+  auto args = grid_args(in, dir / "g");
+  args.insert(args.end(), {"--set", "occupancy.prob_hit=0.3"});
+  RunResult r = run_tool("noctua-grid", args);
+  EXPECT_EQ(r.exit_code, 2);
+  expect_one_line_naming(r, {"occupancy.prob_hit", "0.3"});
+  RunResult missing = run_tool("noctua-grid", {"occupancy", "--manifest", in.manifest, "--input", dir / "nowhere",
+                                               "--out", dir / "g2"});
+  EXPECT_EQ(missing.exit_code, 2);
+  expect_one_line_naming(missing, {"nowhere", "not found"});
+  RunResult sub = run_tool("noctua-grid", {"terrian"});
+  EXPECT_EQ(sub.exit_code, 2);
+  expect_one_line_naming(sub, {"terrian", "occupancy"});
+}
+
+}  // namespace
+}  // namespace noctua::cli_test

@@ -1,0 +1,7 @@
+file(GLOB NOCTUA_GRID_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+noctua_add_test(grid_test GUARDED SOURCES ${NOCTUA_GRID_TESTS} LIBS noctua_grid)
+if(octomap_FOUND)
+  target_include_directories(grid_test PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(grid_test PRIVATE ${OCTOMAP_LIBRARIES})
+  target_compile_definitions(grid_test PRIVATE NOCTUA_HAVE_OCTOMAP=1)
+endif()

@@ -1,0 +1,208 @@
+// noctua-grid: maps for a planner or a gait controller from disparity sequences
+// with poses. Subcommands: `occupancy` (3D log-odds voxel map, its 2D projection,
+// a map_server costmap and a PLY of occupied voxels). The terrain map and path
+// queries of issue 7 are to come as further subcommands beside it.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "app/provenance.hpp"
+#include "app/tool.hpp"
+#include "core/parallel.hpp"
+#include "grid/occupancy.hpp"
+#include "grid/projection.hpp"
+#include "io/atomic_file.hpp"
+#include "io/disparity_codec.hpp"
+#include "io/image_io.hpp"
+#include "io/json_file.hpp"
+#include "io/manifest.hpp"
+#include "io/point_cloud.hpp"
+#include "io/pose_json.hpp"
+#include "io/sidecar.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace noctua;
+
+namespace {
+
+const char* kStage = "noctua-grid occupancy";
+const char* kOutputs[] = {"occupancy.exr", "costmap.png", "costmap.yaml", "occupied.ply", "map.json"};
+
+void declare_occupancy(app::Tool& tool) {
+  tool.io_option("manifest", "Sequence manifest (frame ids, order, poses world_from_rig, rig.rig_from_left_camera)");
+  tool.io_option("input", "Directory of disparities <id><input_suffix> with sidecars (noctua-disparity/-filter --out)");
+  tool.io_option("out", "Output directory (occupancy.exr, costmap.png + .yaml, occupied.ply, map.json)");
+  auto opt = [&](OptionSpec s) { tool.options().declare(std::move(s)); };
+  opt({"input_suffix", OptionType::kString, ".exr", "", "File name of a frame's disparity after its id"});
+  opt({"projection.z_min", OptionType::kDouble, 0.2, "m", "Lower end of the height band of the 2D projection (map z)"});
+  opt({"projection.z_max", OptionType::kDouble, 2.0, "m", "Upper end of the height band of the 2D projection"});
+  opt({"cloud_encoding", OptionType::kString, "binary", "", "occupied.ply encoding", std::nullopt, std::nullopt, {"ascii", "binary"}});
+  declare_options(tool.options(), "occupancy.", grid::OccupancyOptions{});
+  tool.validator([](const OptionSet& o) {
+    auto v = load_options<grid::OccupancyOptions>(o, "occupancy.").violations();
+    if (!(o.get_double("projection.z_min") < o.get_double("projection.z_max")))
+      v.push_back("projection.z_max = " + o.value("projection.z_max").dump() + ": must be greater than projection.z_min");
+    return v;
+  });
+  tool.requirement([](const OptionSet& o) {
+    std::vector<std::string> v;
+    for (const char* k : {"manifest", "input", "out"})
+      if (o.get_string(k).empty()) v.push_back(std::string(k) + " = \"\": required (--" + k + ")");
+    if (o.get_string("shard") != "0/1") v.push_back("shard = " + o.get_string("shard") + ": one map integrates every frame");
+    return v;
+  });
+  tool.epilog(
+      "\nExamples:\n"
+      "  noctua-grid occupancy --manifest run/lwir/manifest.json --input run/disp --out run/grid\n"
+      "  noctua-grid occupancy --manifest m.json --input filt/ --out grid/ --occupancy.x_min 0 --occupancy.x_max 60\n");
+}
+
+struct FrameInput {
+  std::string id, disparity;
+  Rigid world_from_camera;
+};
+
+std::vector<FrameInput> frames_from_manifest(const OptionSet& o) {
+  const std::string m = o.get_string("manifest");
+  const io::Sequence seq = io::read_manifest(m);
+  if (seq.frames.empty()) throw_usage(kStage, m, "frames", "[]", "no frames to map");
+  if (!seq.rig.is_object() || !seq.rig.contains("rig_from_left_camera"))
+    throw_usage(kStage, m, "rig.rig_from_left_camera", "missing", "poses are world_from_rig; the left camera's mount is needed");
+  const Rigid rig_from_cam = io::pose_from_json(seq.rig["rig_from_left_camera"], m, "rig.rig_from_left_camera");
+  std::vector<FrameInput> out;
+  for (size_t i = 0; i < seq.frames.size(); ++i) {
+    const std::string key = "frames[" + std::to_string(i) + "].pose";
+    if (seq.frames[i].pose.is_null()) throw_usage(kStage, m, key, "missing", "every frame of a map needs a pose");
+    out.push_back({seq.frames[i].id,
+                   (fs::path(o.get_string("input")) / (seq.frames[i].id + o.get_string("input_suffix"))).string(),
+                   io::pose_from_json(seq.frames[i].pose, m, key) * rig_from_cam});
+  }
+  return out;
+}
+
+// The disparity and its camera model (from the sidecar; values for this image).
+std::pair<cv::Mat, stereo::StereoGeometry> read_frame(const FrameInput& f) {
+  if (!io::file_exists(f.disparity)) throw_usage(kStage, f.disparity, "input", f.disparity, "not found");
+  cv::Mat d = io::read_disparity(f.disparity);
+  const auto side = io::read_sidecar(f.disparity);
+  if (!side || !side->contains("camera") || (*side)["camera"].is_null())
+    throw_usage(kStage, io::sidecar_path(f.disparity), "camera", "missing", "the map needs the disparity's camera model");
+  const auto c = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(f.disparity));
+  if (c.width != d.cols || c.height != d.rows)
+    throw_usage(kStage, io::sidecar_path(f.disparity), "camera.width", std::to_string(c.width),
+                "camera is " + std::to_string(c.width) + "x" + std::to_string(c.height) + " but the disparity is " +
+                    std::to_string(d.cols) + "x" + std::to_string(d.rows));
+  return {d, stereo::StereoGeometry{c.fx, c.fy, c.cx, c.cy, c.baseline_m, c.doffs}};
+}
+
+bool map_is_current(const std::string& out, const std::string& hash) {
+  for (const char* f : kOutputs)
+    if (!io::file_exists((fs::path(out) / f).string())) return false;
+  try {
+    const json m = io::read_json_file((fs::path(out) / "map.json").string());
+    return m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+int run_occupancy(int argc, char** argv) {
+  using clock = std::chrono::steady_clock;
+  app::Tool tool(kStage, "3D occupancy map (log-odds, stereo inverse sensor model, DDA ray casting) and costmap");
+  declare_occupancy(tool);
+  if (auto code = tool.parse(argc, argv)) return *code;
+  const OptionSet& o = tool.options();
+  const auto t0 = clock::now();
+  const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
+  const json options = o.output_options_json();
+  const std::string hash = o.options_hash();
+  if (tool.resume() && map_is_current(out, hash)) {
+    std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
+    return 0;
+  }
+  if (!tool.overwrite())
+    for (const char* f : kOutputs)
+      if (io::file_exists((fs::path(out) / f).string()))
+        throw_usage(kStage, (fs::path(out) / f).string(), "out", out, "exists; use --overwrite (or --resume)");
+  const std::vector<FrameInput> frames = frames_from_manifest(o);
+  const auto opt = load_options<grid::OccupancyOptions>(o, "occupancy.");
+  grid::OccupancyMap map(opt);
+  json per_frame = json::array();
+  std::vector<std::string> inputs{o.get_string("manifest")};
+  double insert_ms = 0;
+  for (const FrameInput& f : frames) {
+    const auto [disp, cam] = read_frame(f);
+    const auto a = clock::now();
+    grid::FrameStats st;
+    run_with_threads(tool.threads(), [&] { st = map.insert_disparity(disp, cam, f.world_from_camera); });
+    const double ms = std::chrono::duration<double, std::milli>(clock::now() - a).count();
+    insert_ms += ms;
+    per_frame.push_back({{"id", f.id}, {"rays", st.rays}, {"hits", st.hits}, {"far", st.far},
+                         {"cleared_invalid", st.cleared_invalid}, {"updated_voxels", st.updated_voxels},
+                         {"insert_ms", ms}});
+    inputs.push_back(f.disparity);
+    tool.log().info("frame " + f.id + ": " + std::to_string(st.rays) + " rays, " +
+                    std::to_string(st.updated_voxels) + " voxels updated");
+  }
+  const auto& g = map.geometry();
+  const double zb0 = o.get_double("projection.z_min"), zb1 = o.get_double("projection.z_max");
+  const cv::Mat prob = grid::project_max_probability(g, map.log_odds(), zb0, zb1);
+  const cv::Mat cost = grid::costmap_image(prob, opt.occupied_thresh, opt.free_thresh);
+  std::vector<cv::Point3f> centres;
+  std::vector<float> p_occ;
+  grid::occupied_voxels(g, map.log_odds(), opt.occupied_thresh, centres, p_occ);
+  const grid::VoxelCounts counts = grid::count_voxels(map.log_odds(), opt.occupied_thresh, opt.free_thresh);
+  auto path = [&](const char* f) { return (fs::path(out) / f).string(); };
+  const json prov = app::provenance(tool, options, hash, inputs, started,
+                                    std::chrono::duration<double>(clock::now() - t0).count());
+  const json frame_block{{"map_frame", "world (the poses' frame: x forward, y left, z up)"},
+                         {"resolution_m", g.resolution},
+                         {"origin", {g.min_corner[0], g.min_corner[1], g.min_corner[2]}},
+                         {"voxels", {g.nx, g.ny, g.nz}},
+                         {"image_orientation", "column i: x = origin.x + (i + 0.5) res; row j: y = y_max - (j + 0.5) res"},
+                         {"band_m", {zb0, zb1}}};
+  io::write_image(path("occupancy.exr"), prob);
+  io::write_sidecar(path("occupancy.exr"), {{"kind", "occupancy_probability"}, {"grid", frame_block},
+                                            {"encoding", {{"type", "float"}, {"units", "probability"}, {"invalid", "nan"}}},
+                                            {"provenance", prov}});
+  io::write_image(path("costmap.png"), cost);
+  io::write_sidecar(path("costmap.png"),
+                    {{"kind", "costmap"}, {"grid", frame_block}, {"yaml", "costmap.yaml"},
+                     {"encoding", {{"type", "png8"}, {"occupied", 0}, {"free", 254}, {"unknown", 205}}},
+                     {"occupied_thresh", opt.occupied_thresh}, {"free_thresh", opt.free_thresh}, {"provenance", prov}});
+  io::write_text_atomic(path("costmap.yaml"), grid::costmap_yaml("costmap.png", g, opt.occupied_thresh, opt.free_thresh));
+  io::write_point_cloud(path("occupied.ply"), centres, p_occ, io::cloud_encoding_from_name(o.get_string("cloud_encoding")));
+  io::write_sidecar(path("occupied.ply"), {{"kind", "occupied_voxel_centres"}, {"grid", frame_block},
+                                           {"intensity", "occupancy probability"}, {"provenance", prov}});
+  const json stats{{"known_voxels", counts.known}, {"occupied_voxels", counts.occupied}, {"free_voxels", counts.free},
+                   {"frames", frames.size()}, {"insert_ms_total", insert_ms},
+                   {"insert_ms_per_frame", insert_ms / double(frames.size())}};
+  const json mapj{{"kind", "occupancy_map"}, {"schema", io::kSidecarSchema}, {"grid", frame_block},
+                  {"layers", {{"probability", "occupancy.exr"}, {"costmap", "costmap.png"}, {"costmap_yaml", "costmap.yaml"},
+                              {"occupied_voxels", "occupied.ply"}}},
+                  {"stats", stats}, {"frames", per_frame}, {"provenance", prov}};
+  io::write_text_atomic(path("map.json"), mapj.dump(2) + "\n");  // last: marks the map complete
+  std::cout << json{{"frames", frames.size()}, {"out", out}, {"stats", stats}}.dump(2) << "\n";
+  return 0;
+}
+
+int run(int argc, char** argv) {
+  const std::string sub = argc > 1 ? argv[1] : "";
+  if (sub == "occupancy") return run_occupancy(argc - 1, argv + 1);
+  if (sub == "--version") return run_occupancy(argc, argv);
+  if (sub.empty() || sub == "--help" || sub == "-h") {
+    std::cout << "noctua-grid: maps from disparity sequences with poses\n\n"
+                 "Usage: noctua-grid SUBCOMMAND [OPTIONS]\n\n"
+                 "Subcommands:\n"
+                 "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n";
+    return sub.empty() ? 2 : 0;
+  }
+  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return app::guarded_main("noctua-grid", [&] { return run(argc, argv); });
+}
