@@ -168,40 +168,60 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   const cv::Vec3d o = world_from_camera.t;
   const cv::Vec3d c0(R(0, 0), R(1, 0), R(2, 0)), c1(R(0, 1), R(1, 1), R(2, 1)), c2(R(0, 2), R(1, 2), R(2, 2));
   const double fb = cam.fx * cam.baseline_m;
+  // Normalised image coordinates per column and row (no division per pixel).
+  std::vector<double> xn_of(static_cast<size_t>(cols)), yn_of(static_cast<size_t>(rows));
+  for (int u = 0; u < cols; ++u) xn_of[size_t(u)] = (u - cam.cx) / cam.fx;
+  for (int v = 0; v < rows; ++v) yn_of[size_t(v)] = (v - cam.cy) / cam.fy;
+  const double sigma_k = opt_.subpixel_sigma_px / (cam.fx * cam.baseline_m);  // sigma_z = Z^2 sigma_k
+  // Range, range sigma and kind of pixel (u, v): kind 0 hit (r <= max_range_m),
+  // 1 far, 2 no disparity but clear_range_m > 0, -1 casts nothing.
+  auto classify = [&](int u, int v, double& norm, double& r, double& s) {
+    const double xn = xn_of[size_t(u)], yn = yn_of[size_t(v)];
+    norm = std::sqrt(xn * xn + yn * yn + 1);  // range per unit depth
+    const double dd = double(disparity.ptr<float>(v)[u]) + cam.doffs;
+    if (std::isfinite(dd) && dd > 0) {
+      const double z = fb / dd;
+      r = z * norm;
+      s = z * z * sigma_k * norm;
+      return r <= opt_.max_range_m ? 0 : 1;
+    }
+    return opt_.clear_range_m > 0 ? 2 : -1;
+  };
   // The ray of pixel (u, v); returns false when the pixel casts nothing.
   auto make_ray = [&](int u, int v, Ray& ray, int& kind) {
-    const double xn = (u - cam.cx) / cam.fx, yn = (v - cam.cy) / cam.fy;
-    const double norm = std::sqrt(xn * xn + yn * yn + 1);  // range per unit depth
-    const double dd = double(disparity.at<float>(v, u)) + cam.doffs;
+    double norm = 1, r = 0, sr = 0;
+    kind = classify(u, v, norm, r, sr);
+    if (kind < 0) return false;
     ray.o = o;
     ray.min_clear = opt_.min_clear_m;
-    ray.d = (c0 * xn + c1 * yn + c2) * (1 / norm);
+    ray.d = (c0 * xn_of[size_t(u)] + c1 * yn_of[size_t(v)] + c2) * (1 / norm);
     ray.r = -1, ray.s = 0, ray.free_end = kInf;
     ray.t0 = opt_.min_clear_m;
-    if (std::isfinite(dd) && dd > 0) {
-      const double z = fb / dd, r = z * norm;
-      if (r <= opt_.max_range_m) {
-        ray.r = r;
-        ray.s = depth_sigma(z, opt_.subpixel_sigma_px, cam.fx, cam.baseline_m) * norm;
-        const double reach = opt_.model.hit_sigmas * ray.s;
-        ray.free_end = r - reach;
-        // Start before the hit region even inside min_clear_m (one voxel early, so a
-        // point model's hit region of zero length is still traversed).
-        ray.t0 = std::min(opt_.min_clear_m, std::max(0.0, r - reach - geo_.resolution));
-        ray.t1 = r + reach;
-        kind = 0;
-        return true;
-      }
+    if (kind == 0) {
+      ray.r = r;
+      ray.s = sr;
+      const double reach = opt_.model.hit_sigmas * sr;
+      ray.free_end = r - reach;
+      // Start before the hit region even inside min_clear_m (one voxel early, so a
+      // point model's hit region of zero length is still traversed).
+      ray.t0 = std::min(opt_.min_clear_m, std::max(0.0, r - reach - geo_.resolution));
+      ray.t1 = r + reach;
+    } else if (kind == 1) {
       ray.t1 = opt_.max_range_m;
-      kind = 1;
-      return true;
-    }
-    if (opt_.clear_range_m > 0) {
+    } else {
       ray.t1 = std::min(opt_.clear_range_m, opt_.max_range_m);
-      kind = 2;
-      return true;
     }
-    return false;
+    return true;
+  };
+  // Free-space end of pixel (u, v), 0 when it casts nothing.
+  auto free_end_of = [&](int u, int v) {
+    double norm, r, sr;
+    switch (classify(u, v, norm, r, sr)) {
+      case 0: return r - opt_.model.hit_sigmas * sr;
+      case 1: return opt_.max_range_m;
+      case 2: return std::min(opt_.clear_range_m, opt_.max_range_m);
+      default: return 0.0;
+    }
   };
   // Free-space end per pixel (0 where the pixel casts nothing), then per block.
   const bool bundle = opt_.ray_spacing_voxels > 0;
@@ -210,12 +230,9 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   if (bundle) {
     cv::Mat fe(rows, cols, CV_32FC1);
     parallel_for_each_index(chunks, [&](size_t k) {
-      Ray ray;
-      int kind;
       const int v1 = std::min(rows, int(k + 1) * kRowsPerChunk);
       for (int v = int(k) * kRowsPerChunk; v < v1; ++v)
-        for (int u = 0; u < cols; ++u)
-          fe.at<float>(v, u) = make_ray(u, v, ray, kind) ? float(std::min(ray.free_end, ray.t1)) : 0.f;
+        for (int u = 0; u < cols; ++u) fe.at<float>(v, u) = float(free_end_of(u, v));
     });
     cv::Mat prev = fe;
     for (int s = 2; s <= kTopBlock; s *= 2) {
