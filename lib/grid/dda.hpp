@@ -69,25 +69,37 @@ void traverse(const GridGeometry& g, const cv::Vec3d& o, const cv::Vec3d& d, dou
       t_delta[a] = 0;
     }
   }
-  // The axis of the nearest face from three compares without branches (a random
-  // choice per step, which a branch predictor gets wrong a third of the time):
-  // bit 2 = x < y, bit 1 = x < z, bit 0 = y < z.
-  static constexpr int kAxis[8] = {2, 1, 2, 1, 2, 2, 0, 0};
-  const long step_idx[3] = {stride[0] * step[0], stride[1] * step[1], stride[2] * step[2]};
+  // The three face times live in registers (an array indexed by the chosen axis
+  // would put them in memory, and each step would wait on a store); the next
+  // face is chosen with two compares. Ties go to x, then y, as in the paper.
+  const long sx = stride[0] * step[0], sy = stride[1] * step[1], sz = stride[2] * step[2];
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  int ix = i[0], iy = i[1], iz = i[2];
   double t = t0;
-  for (;;) {
-    const int a = kAxis[((t_max[0] < t_max[1]) << 2) | ((t_max[0] < t_max[2]) << 1) | (t_max[1] < t_max[2])];
-    const double te = std::min(t_max[a], t1);
-    // te <= t: the ray crosses an edge or corner here (two faces at one t), or
-    // rounding put the start just past a face; such voxels have no length.
-    if (te > t && !visit(size_t(idx), t, te)) return;
-    if (t_max[a] >= t1) return;
-    t = std::max(t, t_max[a]);
-    i[a] += step[a];
-    if (unsigned(i[a]) >= unsigned(n[a])) return;
-    idx += step_idx[a];
-    t_max[a] += t_delta[a];
+  // One step across the face of axis A: te <= t means the ray crosses an edge or
+  // corner here (two faces at one t) or rounding put the start just past a face;
+  // such voxels have no length and are not visited.
+#define NOCTUA_DDA_STEP(TA, IA, NA, SA, DA, STEPA)              \
+  {                                                             \
+    const double te = std::min(TA, t1);                         \
+    if (te > t && !visit(size_t(idx), t, te)) return;           \
+    if (TA >= t1) return;                                       \
+    t = std::max(t, TA);                                        \
+    IA += STEPA;                                                \
+    if (unsigned(IA) >= unsigned(NA)) return;                   \
+    idx += SA;                                                  \
+    TA += DA;                                                   \
   }
+  for (;;) {
+    if (tx < ty) {
+      if (tx < tz) NOCTUA_DDA_STEP(tx, ix, n[0], sx, t_delta[0], step[0])
+      else NOCTUA_DDA_STEP(tz, iz, n[2], sz, t_delta[2], step[2])
+    } else {
+      if (ty < tz) NOCTUA_DDA_STEP(ty, iy, n[1], sy, t_delta[1], step[1])
+      else NOCTUA_DDA_STEP(tz, iz, n[2], sz, t_delta[2], step[2])
+    }
+  }
+#undef NOCTUA_DDA_STEP
 }
 
 }  // namespace noctua::grid
