@@ -4,7 +4,7 @@
 //   point model (insert_points, s = 0): >= 99% of the voxels known in either map
 //     agree (measured 99.3%); the rest are the voxels holding the 20 m end of
 //     far rays, which OctoMap leaves out of a cut ray and Noctua clears;
-//   stereo model (insert_disparity, subpixel_sigma_px 0.25): >= 92% (measured 94.0%
+//   stereo model (insert_disparity, subpixel_sigma_px 0.25): >= 92% (measured 93.4%
 //     at 320x256, where sigma_z at 20 m is 0.35 m); the hit
 //     spread turns some voxels just in front of far surfaces occupied that OctoMap
 //     calls free, and leaves a band just behind them observed.
