@@ -14,3 +14,7 @@ target_compile_definitions(rig_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY
 noctua_add_test(filter_synth_cli_test SOURCES cli_helpers.cpp filter_synth_cli_test.cpp LIBS noctua_io LABELS slow)
 add_dependencies(filter_synth_cli_test noctua-synth noctua-disparity noctua-filter noctua-evaluate)
 target_compile_definitions(filter_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-grid has its own executable: it needs only noctua-synth and itself.
+noctua_add_test(grid_cli_test SOURCES cli_helpers.cpp grid_cli_test.cpp LIBS noctua_io)
+add_dependencies(grid_cli_test noctua-grid noctua-synth)
+target_compile_definitions(grid_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
