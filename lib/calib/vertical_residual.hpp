@@ -6,7 +6,9 @@
 // calibration gives a median well under 0.5 px. AKAZE is the default: its keypoints
 // are sub-pixel, ORB's sit on the integer grid of their pyramid level.
 #include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
 #include <string>
+#include <vector>
 
 #include "core/option_binding.hpp"
 
@@ -44,7 +46,31 @@ struct VerticalResidual {
   double mean_dy_px = 0;  // signed mean y_left - y_right (a constant offset shows here)
 };
 
-// 8-bit grey images of the same size.
+// One feature correspondence, in the pixel coordinates of the two images.
+struct FeatureMatch {
+  cv::Point2f left, right;
+};
+
+// Keypoints and binary descriptors (options.features) of one 8-bit grey image.
+struct Features {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+};
+Features detect_features(const cv::Mat& image8, const ResidualOptions& options);
+
+// The correspondences vertical_residual() starts from: features (options.features)
+// of both 8-bit grey images, ratio test and mutual best, no geometric gate.
+std::vector<FeatureMatch> match_features(const cv::Mat& left8, const cv::Mat& right8, const ResidualOptions& options);
+std::vector<FeatureMatch> match_features(const Features& left, const Features& right, const ResidualOptions& options);
+
+// The gate and statistics of vertical_residual() over matches given in rectified
+// pixels (dy = y_left - y_right, disparity = x_left - x_right; a disparity in
+// [0, max_disparity_px], 0 meaning `width`). `kept` (optional) receives the index
+// of every match inside the gate.
+VerticalResidual residual_of_matches(const std::vector<FeatureMatch>& rectified, int width,
+                                     const ResidualOptions& options, std::vector<size_t>* kept = nullptr);
+
+// 8-bit grey images of the same size: match_features + residual_of_matches.
 VerticalResidual vertical_residual(const cv::Mat& left8, const cv::Mat& right8, const ResidualOptions& options);
 
 // One-channel CV_8U / CV_16U image -> the 8-bit image features are detected on

@@ -9,3 +9,8 @@ target_compile_definitions(cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR
 noctua_add_test(rig_cli_test SOURCES cli_helpers.cpp rig_cli_test.cpp LIBS noctua_io)
 add_dependencies(rig_cli_test noctua-rig)
 target_compile_definitions(rig_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-calibrate --online.input: its own executable, so that it needs only noctua-calibrate.
+noctua_add_test(calibrate_online_cli_test SOURCES cli_helpers.cpp calibrate_online_cli_test.cpp LIBS noctua_io noctua_calib)
+add_dependencies(calibrate_online_cli_test noctua-calibrate)
+target_include_directories(calibrate_online_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
+target_compile_definitions(calibrate_online_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

@@ -1,6 +1,7 @@
 // noctua-calibrate: chessboard / circle grid / ChArUco views -> Noctua calibration
 // JSON (mono or stereo) with a report image and a coverage image; or an import of
-// another tool's calibration; either one exported to OpenCV YAML, ROS or Kalibr.
+// another tool's calibration; either one exported to OpenCV YAML, ROS or Kalibr; or
+// (--online.input) decalibration detection and re-calibration over a sequence.
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -21,6 +22,7 @@
 #include "io/json_file.hpp"
 #include "io/manifest.hpp"
 #include "io/sidecar.hpp"
+#include "online.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -63,12 +65,14 @@ void declare(app::Tool& tool) {
   declare_options(tool.options(), "detect.", calib::DetectOptions{}, "detection");
   declare_options(tool.options(), "calib.", calib::CalibOptions{}, "calibration");
   declare_options(tool.options(), "import.", ImportSettings{}, "import");
+  calibrate_tool::declare_online(tool);
   tool.options().declare({"report_tile", OptionType::kInt, 320, "px", "Width of one view in the report image", 64.0, 4096.0});
   tool.options().declare({"residual_scale", OptionType::kDouble, 20.0, "", "Residual vectors in the report are drawn this many times longer", 1.0, 1000.0});
   tool.validator([](const OptionSet& o) {
     auto v = load_options<calib::TargetSpec>(o, "target.").violations();
     for (auto& s : load_options<calib::DetectOptions>(o, "detect.").violations()) v.push_back(s);
     for (auto& s : load_options<calib::CalibOptions>(o, "calib.").violations()) v.push_back(s);
+    for (auto& s : calibrate_tool::online_violations(o)) v.push_back(s);
     const std::string imp = o.get_string("import.format");
     const auto& f = calib::import_formats();
     if (!imp.empty() && std::find(f.begin(), f.end(), imp) == f.end())
@@ -77,6 +81,14 @@ void declare(app::Tool& tool) {
   });
   tool.requirement([](const OptionSet& o) {
     std::vector<std::string> v;
+    if (calibrate_tool::online_requested(o)) {
+      if (o.get_string("calibration").empty()) v.push_back("calibration = \"\": --online.input needs the calibration to monitor (--calibration)");
+      if ((o.get_string("manifest").empty()) == (o.get_string("left").empty() || o.get_string("right").empty()))
+        v.push_back("give either --manifest or LEFT_GLOB RIGHT_GLOB for --online.input");
+      if (!o.get_string("import.format").empty()) v.push_back("import.format = " + o.get_string("import.format") + ": not with --online.input");
+      if (o.get_string("out").empty()) v.push_back("out = \"\": the updated calibration JSON is required (--out)");
+      return v;
+    }
     int sources = !o.get_string("left").empty() + !o.get_string("manifest").empty() + !o.get_string("import.format").empty() +
                   !o.get_string("calibration").empty();
     if (sources != 1) v.push_back("give exactly one of LEFT_GLOB [RIGHT_GLOB], --manifest, --import.format or --calibration");
@@ -93,7 +105,8 @@ void declare(app::Tool& tool) {
       "  noctua-calibrate 'raw/left*.png' 'raw/right*.png' --target.cols 9 --target.rows 6 --target.square_m 0.025 --out rig.json\n"
       "  noctua-calibrate 'lwir/5003/*.png' 'lwir/5270/*.png' --detect.frontend thermal --target.square_m 0.0231 --out lwir.json\n"
       "  noctua-calibrate --import.format opencv-yaml --import.from intrinsics.yml,extrinsics.yml --import.metres_per_unit 0.001 --out rig.json\n"
-      "  noctua-calibrate --calibration rig.json --export.ros_left left.yaml --export.ros_right right.yaml\n");
+      "  noctua-calibrate --calibration rig.json --export.ros_left left.yaml --export.ros_right right.yaml\n"
+      "  noctua-calibrate --online.input raw --manifest drive/manifest.json --calibration rig.json --out rig.online.json\n");
 }
 
 std::vector<std::string> split(const std::string& s) {
@@ -249,6 +262,7 @@ int run(int argc, char** argv) {
   app::Tool tool(kTool, "Calibrate a mono or stereo camera from target views, or import / export a calibration");
   declare(tool);
   if (auto code = tool.parse(argc, argv)) return *code;
+  if (calibrate_tool::online_requested(tool.options())) return calibrate_tool::run_online(tool);
   const OptionSet& o = tool.options();
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = app::utc_now_iso8601();

@@ -1,0 +1,17 @@
+#pragma once
+// noctua-calibrate --online.input raw|rectified: decalibration detection and online
+// re-calibration of a stereo rig over a sequence (lib/calib/decalibration.hpp).
+#include "app/tool.hpp"
+
+namespace noctua::calibrate_tool {
+
+// Declares online.*, online.fit.* and residual.* (once, for CLI and config).
+void declare_online(app::Tool& tool);
+// Violations of the online options (checked with the others).
+std::vector<std::string> online_violations(const OptionSet& o);
+bool online_requested(const OptionSet& o);
+// The run: reads the sequence and the calibration, writes --out (the updated
+// calibration) and <stem>.online.json (per-frame report); returns the exit code.
+int run_online(app::Tool& tool);
+
+}  // namespace noctua::calibrate_tool
