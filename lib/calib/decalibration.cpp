@@ -4,14 +4,6 @@
 
 namespace noctua::calib {
 
-std::vector<std::string> DecalibrationOptions::violations() const {
-  std::vector<std::string> v;
-  if (pool_frames > window)
-    v.push_back("online.pool_frames = " + std::to_string(pool_frames) + ": must not exceed online.window (" +
-                std::to_string(window) + ")");
-  return v;
-}
-
 std::string state_name(RigState s) {
   switch (s) {
     case RigState::kOk: return "ok";

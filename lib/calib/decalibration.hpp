@@ -21,7 +21,7 @@
 // right camera centre fixed). The fit is accepted when the pooled median |dy|
 // after it is below `threshold_px`; the calibration in effect becomes the rotated
 // one (rectification recomputed) and the window restarts. A rejected fit is
-// retried on the next frame with the pool grown by one frame (the oldest dropped).
+// retried on the next frame, on the latest `pool_frames` frames since the onset.
 //
 // Observability (the report says so per fit, as 1-sigma per axis): pitch (about
 // the right camera's x axis) moves every row and is seen from the first match;
@@ -55,7 +55,6 @@ struct DecalibrationOptions {
     v("pool_frames", pool_frames, Meta("Frames from the onset on whose matches the rotation re-fit pools").range(1, 1000));
     v("min_matches", min_matches, Meta("A frame with fewer gated matches has no residual").range(1, 1000000));
   }
-  std::vector<std::string> violations() const;
 };
 
 enum class RigState { kOk, kDecalibrated, kRecalibrated };
@@ -84,7 +83,7 @@ struct RecalibrationEvent {
 class DecalibrationMonitor {
  public:
   // `input` says how the images' pixels relate to the cameras (raw or rectified);
-  // its calibration is the starting point. Options must be valid (violations()).
+  // its calibration is the starting point (stereo).
   DecalibrationMonitor(const PairGeometry& input, const DecalibrationOptions& options,
                        const ResidualOptions& residual, const RotationFitOptions& fit);
 

@@ -130,9 +130,9 @@ TEST(cli_test_calibrate_online, BadInputsFailWithOneLine) {
   expect_one_line_naming(r, {"calibration", "--online.input"});
 
   r = calibrate({"--online.input", "raw", "--manifest", d.manifest, "--calibration", d.calibration, "--out",
-                 dir / "x.json", "--online.pool_frames", "9"});
+                 dir / "x.json", "--online.window", "0"});
   EXPECT_EQ(r.exit_code, 2);
-  expect_one_line_naming(r, {"online.pool_frames = 9", "online.window"});
+  expect_one_line_naming(r, {"online.window", "0"});
 
   r = calibrate({"--online.input", "sideways", "--manifest", d.manifest, "--calibration", d.calibration, "--out",
                  dir / "x.json"});

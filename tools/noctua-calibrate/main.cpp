@@ -72,7 +72,6 @@ void declare(app::Tool& tool) {
     auto v = load_options<calib::TargetSpec>(o, "target.").violations();
     for (auto& s : load_options<calib::DetectOptions>(o, "detect.").violations()) v.push_back(s);
     for (auto& s : load_options<calib::CalibOptions>(o, "calib.").violations()) v.push_back(s);
-    for (auto& s : calibrate_tool::online_violations(o)) v.push_back(s);
     const std::string imp = o.get_string("import.format");
     const auto& f = calib::import_formats();
     if (!imp.empty() && std::find(f.begin(), f.end(), imp) == f.end())

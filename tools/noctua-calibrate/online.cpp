@@ -34,8 +34,9 @@ cv::Mat gray_of(const cv::Mat& img) {
   return g;
 }
 
-// The rectification rectified inputs were made with: their sidecar's (noctua-rectify
-// writes rectification.level0) when there is one, else the calibration's own.
+// The rectification rectified inputs were made with: the first left image's sidecar's
+// (noctua-rectify writes rectification.level0) when there is one, else the
+// calibration's own. One rectification serves the whole sequence.
 calib::Rectification input_rectification(const io::Frame& f, const calib::Calibration& c) {
   calib::Rectification r = c.rect;
   auto side = io::read_sidecar(f.left);
@@ -64,10 +65,6 @@ void declare_online(app::Tool& tool) {
   declare_options(tool.options(), "online.", calib::DecalibrationOptions{}, "online re-calibration");
   declare_options(tool.options(), "online.fit.", calib::RotationFitOptions{}, "online re-calibration");
   declare_options(tool.options(), "residual.", calib::ResidualOptions{}, "online re-calibration");
-}
-
-std::vector<std::string> online_violations(const OptionSet& o) {
-  return load_options<calib::DecalibrationOptions>(o, "online.").violations();
 }
 
 bool online_requested(const OptionSet& o) { return o.get_string("online.input") != "off"; }

@@ -7,8 +7,6 @@ namespace noctua::calibrate_tool {
 
 // Declares online.*, online.fit.* and residual.* (once, for CLI and config).
 void declare_online(app::Tool& tool);
-// Violations of the online options (checked with the others).
-std::vector<std::string> online_violations(const OptionSet& o);
 bool online_requested(const OptionSet& o);
 // The run: reads the sequence and the calibration, writes --out (the updated
 // calibration) and <stem>.online.json (per-frame report); returns the exit code.

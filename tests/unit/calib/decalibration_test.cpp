@@ -155,12 +155,14 @@ TEST(decalibration, RawDistortedInputIsUndistorted) {
   SeqRun r = run_sequence(dR, test_options(), Input::kRawDistorted);
   print("pitch raw distorted", r);
   ASSERT_EQ(r.events.size(), 1u);
-  EXPECT_LT(rotation_angle_deg(r.final_calibration.R * (dR * scene::distorted_rig().R).t()), 0.02);
+  const double err = rotation_angle_deg(r.final_calibration.R * (dR * scene::distorted_rig().R).t());
+  print_error("fit", err);
+  EXPECT_LT(err, 0.02);
   EXPECT_EQ(r.frames.back().state, RigState::kRecalibrated);
 }
 
 // Yaw changes the disparity and reaches dy only as angle * x * y / f: here a median of
-// ~0.07 px, no more than twice the healthy level, so no threshold sees it. The
+// ~0.09 px, 2.5x the healthy level, below any threshold a real rig could use. The
 // re-fit itself, given the turned frames, still recovers it, with a 1-sigma that
 // says how much less the matches constrain yaw than pitch.
 TEST(decalibration, YawIsBarelyObservable) {
@@ -170,7 +172,10 @@ TEST(decalibration, YawIsBarelyObservable) {
   SeqRun r = run_sequence(dR, o);
   print("yaw", r);
   EXPECT_TRUE(r.events.empty());
+  const auto t0 = std::chrono::steady_clock::now();
   RotationFit fit = fit_right_rotation(r.turned, scene::ideal_rig(), RotationFitOptions{});
+  std::printf("fit of %zu matches: %.1f ms\n", r.turned.size(),
+              1000 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   ASSERT_TRUE(fit.ok) << fit.failure;
   const double err = rotation_angle_deg(fit.dR * dR.t());
   std::printf("yaw fit: (%.4f %.4f %.4f) deg +- (%.4f %.4f %.4f), error %.4f deg\n", fit.rvec_deg[0], fit.rvec_deg[1],
