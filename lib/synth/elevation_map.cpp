@@ -13,7 +13,8 @@ ElevationMap elevation_map(const Scene& scene, const TerrainModel& terrain) {
   statics.objects.clear();
   for (const auto& ob : scene.objects)
     if (!ob.trajectory) statics.objects.push_back(ob);
-  World world(statics, terrain, scene.start_s);
+  const BoardTextures boards = board_textures(statics);
+  World world(statics, terrain, scene.start_s, &boards);
   const Grid& g = scene.grid;
   const int cols = static_cast<int>(std::ceil(g.size_m.x() / g.resolution_m - 1e-9));
   const int rows = static_cast<int>(std::ceil(g.size_m.y() / g.resolution_m - 1e-9));

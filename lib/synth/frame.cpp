@@ -37,7 +37,7 @@ cv::Mat to_sensor(const FrameContext& ctx, const Rig& rig, const cv::Mat& radian
 std::vector<RigFrame> render_frame(const FrameContext& ctx, int frame, const std::vector<size_t>& rigs,
                                    const FrameSettings& fs) {
   const double t = ctx.scene.frame_time(frame);
-  World world(ctx.scene, ctx.terrain, t);
+  World world(ctx.scene, ctx.terrain, t, ctx.boards);
   const Pose world_from_rig = pose_at(ctx.scene.trajectory, t);
   std::vector<RigFrame> out;
   for (size_t r : rigs) {
@@ -52,9 +52,12 @@ std::vector<RigFrame> render_frame(const FrameContext& ctx, int frame, const std
     RigFrame f;
     f.world_from_rig = world_from_rig;
     f.depth = left.depth;
-    f.disparity = disparity_from_depth(left.depth, rig);
-    f.disparity_right = disparity_from_depth(right.depth, rig);
+    if (!rig.raw.enabled) {
+      f.disparity = disparity_from_depth(left.depth, rig);
+      f.disparity_right = disparity_from_depth(right.depth, rig);
+    }
     f.nonocc = visible_in_other_view(world, cam, View::kLeft, left);
+    f.nonocc_right = visible_in_other_view(world, cam, View::kRight, right);
     f.ids = left.ids;
     f.edges = left.edges;
     cv::Mat rad_l = left.radiance, rad_r = right.radiance;
@@ -67,7 +70,7 @@ std::vector<RigFrame> render_frame(const FrameContext& ctx, int frame, const std
       sub.ground_truth = false;
       for (int k = 0; k < s.motion_samples; ++k) {
         double tk = t - s.integration_s * (k + 0.5) / s.motion_samples;
-        World wk(ctx.scene, ctx.terrain, tk);
+        World wk(ctx.scene, ctx.terrain, tk, ctx.boards);
         StereoCamera ck(rig, pose_at(ctx.scene.trajectory, tk));
         rad_l += render_view(wk, ck, View::kLeft, *shader, sub, hash_combine(sample_seed, 2 * k)).radiance;
         rad_r += render_view(wk, ck, View::kRight, *shader, sub, hash_combine(sample_seed, 2 * k + 1)).radiance;

@@ -1,7 +1,9 @@
 #pragma once
 // Everything noctua-synth writes for one frame of one rig: both images through
 // the rig's sensor model and the exact ground truth of the left view (disparity,
-// depth, non-occlusion, surface ids) plus the right view's disparity.
+// depth, non-occlusion, surface ids) plus the right view's disparity and
+// non-occlusion. Raw rigs have no disparity (their images are not rectified):
+// disparity and disparity_right stay empty.
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -21,7 +23,8 @@ struct FrameSettings {
 struct RigFrame {
   cv::Mat left, right;           // sensor output: CV_8U, or CV_16U (lwir, nir > 8 bits)
   cv::Mat disparity, disparity_right, depth;  // CV_32F, NaN where there is no surface
-  cv::Mat nonocc;                // CV_8U 255 / 0 (ground_truth.hpp)
+  cv::Mat nonocc;                // CV_8U 255 / 0 (ground_truth.hpp), left view
+  cv::Mat nonocc_right;          // the same for the right view (its surface seen by the left camera)
   cv::Mat ids;                   // CV_16U surface ids (world.hpp)
   cv::Mat edges;                 // CV_8U 255 where the left view was supersampled
   Pose world_from_rig;
@@ -31,6 +34,7 @@ struct FrameContext {
   const Scene& scene;
   const TerrainModel& terrain;
   const PlanckBand& planck;
+  const BoardTextures* boards = nullptr;  // board_textures(scene): required when the scene has boards
 };
 
 // Frame `frame` (time scene.frame_time(frame)) for each rig index in `rigs`.

@@ -20,7 +20,6 @@ cv::Mat disparity_from_depth(const cv::Mat& depth, const Rig& rig) {
 
 cv::Mat visible_in_other_view(const World& world, const StereoCamera& cam, View view, const ViewImage& img) {
   const View other = view == View::kLeft ? View::kRight : View::kLeft;
-  const Rig& rig = cam.rig();
   const Vec3 c = cam.center(view), co = cam.center(other);
   cv::Mat mask = cv::Mat::zeros(img.range.size(), CV_8U);
   parallel_for_each_index(static_cast<size_t>(mask.rows), [&](size_t row) {
@@ -29,9 +28,8 @@ cv::Mat visible_in_other_view(const World& world, const StereoCamera& cam, View 
       double t = img.range.at<double>(y, x);
       if (!std::isfinite(t)) continue;
       Vec3 p = c + t * cam.ray(view, x, y);
-      Vec3 q = cam.to_camera(other, p);
-      if (q.z() <= 0) continue;
-      double u = rig.fx * q.x() / q.z() + cam.cx(other), v = rig.fy * q.y() / q.z() + rig.cy;
+      double u, v;
+      if (!cam.project(other, p, u, v)) continue;
       if (u < -0.5 || u > mask.cols - 0.5 || v < -0.5 || v > mask.rows - 0.5) continue;
       Vec3 to_p = p - co;
       double dist = to_p.norm();

@@ -85,7 +85,11 @@ cv::Mat map_preview(const ElevationMap& m) {
 cv::Mat preview_strip(const RigFrame& f, int panel_width) {
   cv::Mat mask;
   cv::cvtColor(f.nonocc, mask, cv::COLOR_GRAY2RGB);
-  std::vector<cv::Mat> panels{stretched(f.left, f.ids), turbo(f.disparity), id_colours(f.ids), mask};
+  // Raw rigs have no disparity: their strip shows both raw images and the left depth.
+  std::vector<cv::Mat> panels =
+      f.disparity.empty()
+          ? std::vector<cv::Mat>{stretched(f.left, f.ids), stretched(f.right, f.ids), turbo(f.depth, true), mask}
+          : std::vector<cv::Mat>{stretched(f.left, f.ids), turbo(f.disparity), id_colours(f.ids), mask};
   for (auto& p : panels) p = resized(p, panel_width);
   cv::Mat strip;
   cv::hconcat(panels, strip);

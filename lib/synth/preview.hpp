@@ -3,6 +3,8 @@
 // 99th percentiles of the pixels that see a surface), ground-truth disparity (Turbo colour map from 0 to
 // the frame's maximum, no surface black), surface ids (one colour per surface, sky
 // black) and the non-occlusion mask, each panel scaled to `panel_width` pixels.
+// A raw rig's strip (no disparity): left image | right image | left depth (Turbo,
+// min to max) | non-occlusion mask.
 #include <opencv2/core.hpp>
 
 #include "synth/elevation_map.hpp"

@@ -162,13 +162,84 @@ Terrain parse_terrain(ObjectReader r, MaterialTable& mats) {
   return t;
 }
 
-Object parse_object(ObjectReader r, MaterialTable& mats, uint64_t scene_seed, size_t index) {
+// The pattern keys are noctua-calibrate's target.* (calib::TargetSpec), checked by
+// its own rules and reported with this file's key path.
+BoardSpec parse_board(ObjectReader& r) {
+  BoardSpec b;
+  ObjectReader t = r.object("target");
+  if (!t.has("type")) t.missing("type");
+  b.target.type = t.required_text("type", calib::target_types());
+  b.target.cols = t.integer("cols", b.target.cols, between(2, 200));
+  b.target.rows = t.integer("rows", b.target.rows, between(2, 200));
+  b.target.square_m = t.number("square_m", b.target.square_m, between(1e-3, 2));
+  if (b.target.type == "charuco") {
+    b.target.marker_m = t.number("marker_m", 0, non_negative());
+    b.target.dictionary = t.text("dictionary", b.target.dictionary, calib::charuco_dictionaries());
+  }
+  t.finish();
+  for (const auto& v : b.target.violations()) {
+    std::string key = v.substr(7, v.find(' ') - 7);  // "target.<key> = ..."
+    t.fail(key, v.substr(v.find(" = ") + 3, v.find(": ") - v.find(" = ") - 3), v.substr(v.find(": ") + 2));
+  }
+  const double s = b.target.square_m;
+  if (b.target.type == "charuco" && r.has("margin_m"))
+    r.fail("margin_m", *r.raw("margin_m"), "a charuco board always has a one-square margin");
+  b.margin_m = b.target.type == "charuco" ? s : r.number("margin_m", s, non_negative());
+  if (b.target.type == "circles" || b.target.type == "acircles") {
+    // acircles: neighbouring dots are 0.71 square_m apart, so smaller dots by default.
+    double def = b.target.type == "circles" ? 0.5 * s : 0.35 * s;
+    double limit = b.target.type == "circles" ? s : 0.7 * s;
+    b.circle_diameter_m = r.number("circle_diameter_m", def, {0.0, limit, true});
+  }
+  b.dark_albedo = r.number("dark_albedo", b.dark_albedo, between(0, 1));
+  b.light_albedo = r.number("light_albedo", b.light_albedo, between(0, 1));
+  b.dark_nir_reflectance = r.number("dark_nir_reflectance", b.dark_nir_reflectance, between(0, 1));
+  b.light_nir_reflectance = r.number("light_nir_reflectance", b.light_nir_reflectance, between(0, 1));
+  b.dark_emissivity = r.number("dark_emissivity", b.dark_emissivity, {0.0, 1.0, true});
+  b.light_emissivity = r.number("light_emissivity", b.light_emissivity, {0.0, 1.0, true});
+  if (auto h = r.optional_object("heating")) {
+    b.heated = true;
+    b.centre_c = h->number("centre_c", b.centre_c, between(-100, 1000));
+    b.edge_c = h->number("edge_c", b.edge_c, between(-100, 1000));
+    b.radius_m = h->number("radius_m", b.radius_m, positive());
+    b.hot_offset_m = h->vec2("offset_m", b.hot_offset_m);
+    h->finish();
+  }
+  return b;
+}
+
+// A list of board poses, one per frame (frame i at start_s + i / fps), as a
+// waypoint trajectory: frame instants see the poses exactly.
+Trajectory poses_trajectory(ObjectReader& r, double start_s, double fps) {
+  Trajectory t;
+  t.type = "waypoints";
+  auto list = r.objects("poses", true);
+  if (list.empty()) r.fail("poses", json::array(), "needs at least one pose");
+  for (size_t i = 0; i < list.size(); ++i) {
+    Waypoint w;
+    w.t = start_s + static_cast<double>(i) / fps;
+    w.position = list[i].required_vec3("position");
+    Vec3 rpy = list[i].vec3("rotation_deg", Vec3::Zero(), between(-360, 360));
+    for (int a = 0; a < 2; ++a)
+      if (std::abs(rpy[a]) > 90) list[i].fail("rotation_deg", json::array({rpy[0], rpy[1], rpy[2]}), "roll and pitch must be in [-90, 90]");
+    w.roll = rpy[0] * kDeg, w.pitch = rpy[1] * kDeg, w.yaw = rpy[2] * kDeg;
+    list[i].finish();
+    t.waypoints.push_back(w);
+  }
+  return t;
+}
+
+Object parse_object(ObjectReader r, MaterialTable& mats, uint64_t scene_seed, size_t index, double start_s,
+                    double fps) {
   Object o;
-  o.type = r.required_text("type", {"box", "cylinder", "rock", "log", "sign", "sparse"});
+  o.type = r.required_text("type", {"box", "cylinder", "rock", "log", "sign", "sparse", "board"});
   o.name = r.text("name", o.type + std::to_string(index));
+  if (r.has("poses") && (o.type != "board" || r.has("trajectory")))
+    r.fail("poses", *r.raw("poses"), o.type != "board" ? "only a board takes poses (others: trajectory)"
+                                                       : "give poses or trajectory, not both");
   // A moving object's position is an offset from its path (often zero).
-  o.position = r.has("trajectory") ? r.vec3("position", Vec3::Zero()) : r.required_vec3("position");
-  o.on_ground = r.boolean("on_ground", true);
+  o.position = r.has("trajectory") || r.has("poses") ? r.vec3("position", Vec3::Zero()) : r.required_vec3("position");
+  o.on_ground = r.boolean("on_ground", o.type != "board");
   Vec3 rot = r.vec3("rotation_deg", Vec3::Zero(), between(-360, 360));
   o.rotation = rot * kDeg;
   if (r.has("yaw_deg") && r.has("rotation_deg"))
@@ -194,6 +265,10 @@ Object parse_object(ObjectReader r, MaterialTable& mats, uint64_t scene_seed, si
     o.height = r.number("elevation_m", 1.5, non_negative());
     o.radius = r.number("pole_radius", 0.04, non_negative());
     o.pole_material = r.has("pole_material") ? mats.resolve(r, "pole_material") : o.material;
+  } else if (o.type == "board") {
+    o.board = parse_board(r);
+    o.size = Vec3(r.number("thickness_m", 0.01, positive()), 0, 0);
+    if (r.has("poses")) o.trajectory = poses_trajectory(r, start_s, fps);
   } else {  // sparse
     if (!r.has("count")) r.missing("count");
     o.count = r.integer("count", 0, between(1, 100000));
@@ -245,6 +320,38 @@ Sensor parse_sensor(ObjectReader r, const std::string& modality) {
   return s;
 }
 
+RawCamera parse_raw_camera(ObjectReader r, const Rig& g) {
+  RawCamera c;
+  Vec2 f = r.vec2("focal_px", {g.fx, g.fy}, positive());
+  Vec2 pp = r.vec2("principal_point", {g.cx, g.cy}, between(-0.5 * g.width, 1.5 * g.width));
+  c.fx = f[0], c.fy = f[1], c.cx = pp[0], c.cy = pp[1];
+  if (const json* d = r.raw("distortion")) {
+    if (!d->is_array() || d->size() != 5)
+      r.fail("distortion", *d, "expected [k1, k2, p1, p2, k3] (OpenCV radial-tangential)");
+    for (size_t i = 0; i < 5; ++i) {
+      if (!(*d)[i].is_number()) r.fail("distortion", *d, "expected numbers");
+      c.distortion[i] = (*d)[i].get<double>();
+      if (!(std::abs(c.distortion[i]) <= 10)) r.fail("distortion", *d, "coefficients must be in [-10, 10]");
+    }
+  }
+  r.finish();
+  return c;
+}
+
+RawMode parse_raw(ObjectReader r, const Rig& g) {
+  RawMode m;
+  m.enabled = true;
+  m.left = parse_raw_camera(r.object("left"), g);
+  m.right = parse_raw_camera(r.object("right"), g);
+  m.right_rotation_error = r.vec3("right_rotation_error_deg", Vec3::Zero(), between(-10, 10)) * kDeg;
+  m.right_translation_error = r.vec3("right_translation_error_m", Vec3::Zero(), between(-1, 1));
+  if ((Vec3(g.baseline_m, 0, 0) + m.right_translation_error).norm() < 1e-3)
+    r.fail("right_translation_error_m", json::array({m.right_translation_error[0], m.right_translation_error[1],
+                                                     m.right_translation_error[2]}), "leaves no baseline");
+  r.finish();
+  return m;
+}
+
 Rig parse_rig(ObjectReader r, size_t index) {
   Rig g;
   g.name = r.text("name", "rig" + std::to_string(index));
@@ -273,6 +380,10 @@ Rig parse_rig(ObjectReader r, size_t index) {
   g.mount = r.vec3("mount_m", g.mount);
   Vec3 ori = r.vec3("mount_rpy_deg", Vec3::Zero(), between(-180, 180)) * kDeg;
   g.mount_roll = ori[0], g.mount_pitch = ori[1], g.mount_yaw = ori[2];
+  if (auto raw = r.optional_object("raw")) {
+    if (g.doffs != 0) r.fail("doffs", g.doffs, "a raw rig gives each camera its own principal point (raw.right.principal_point)");
+    g.raw = parse_raw(std::move(*raw), g);
+  }
   std::string modality = r.required_text("modality", {"visible", "nir", "lwir"});
   g.sensor = parse_sensor(r.object("sensor"), modality);
   if (modality != "nir" && r.has("illuminators"))
@@ -306,9 +417,17 @@ Scene parse_scene(const json& doc, const std::string& file) {
     for (auto it = raw->begin(); it != raw->end(); ++it) mats.define(m->object(it.key()), it.key());
     m->finish();
   }
+  {  // before the objects: a board's poses are per frame
+    ObjectReader seq = r.object("sequence");
+    s.frames = seq.integer("frames", 1, between(1, 1000000));
+    s.fps = seq.number("fps", s.fps, positive());
+    s.start_s = seq.number("start_s", 0);
+    seq.finish();
+  }
   s.terrain = parse_terrain(r.object("terrain"), mats);
   auto objects = r.objects("objects");
-  for (size_t i = 0; i < objects.size(); ++i) s.objects.push_back(parse_object(std::move(objects[i]), mats, s.seed, i));
+  for (size_t i = 0; i < objects.size(); ++i)
+    s.objects.push_back(parse_object(std::move(objects[i]), mats, s.seed, i, s.start_s, s.fps));
   {
     ObjectReader sky = r.object("sky");
     s.sky.temperature_c = sky.number("temperature_c", s.sky.temperature_c, between(-270, 1000));
@@ -333,11 +452,6 @@ Scene parse_scene(const json& doc, const std::string& file) {
   }
   s.trajectory = parse_trajectory(r.object("trajectory"));
   {
-    ObjectReader seq = r.object("sequence");
-    s.frames = seq.integer("frames", 1, between(1, 1000000));
-    s.fps = seq.number("fps", s.fps, positive());
-    s.start_s = seq.number("start_s", 0);
-    seq.finish();
     ObjectReader g = r.object("grid");
     s.grid.origin = g.vec2("origin", s.grid.origin);
     s.grid.size_m = g.vec2("size_m", s.grid.size_m, positive());

@@ -9,11 +9,14 @@
 // Frames: world x, y horizontal, z up (metres). The rig (vehicle) frame is
 // x forward, y left, z up; cameras are x right, y down, z forward.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "calib/target.hpp"
 
 namespace noctua::synth {
 
@@ -89,8 +92,27 @@ struct Terrain {
   std::vector<TerrainFeature> features;
 };
 
+// A calibration board (object type "board"): a thin panel whose front face (local
+// +x, like a sign) carries a calibration pattern. The pattern value p is 1 on the
+// light parts and 0 on the dark ones; the surface mixes the dark and light
+// properties by p. Heated boards (LWIR) get a temperature field with a hot centre.
+struct BoardSpec {
+  calib::TargetSpec target;       // the same description noctua-calibrate takes (target.*)
+  double margin_m = 0;            // light border around the pattern (charuco: always one square)
+  double circle_diameter_m = 0;   // circles / acircles: dot diameter
+  double dark_albedo = 0.05, light_albedo = 0.85;                  // visible reflectance
+  double dark_nir_reflectance = 0.05, light_nir_reflectance = 0.8;  // NIR reflectance
+  double dark_emissivity = 0.95, light_emissivity = 0.85;           // LWIR
+  bool heated = false;            // LWIR temperature field below instead of the material's
+  double centre_c = 40, edge_c = 25;  // temperature at the board centre and far from it
+  double radius_m = 0.2;          // Gaussian radius of the hot spot: T = edge + (centre - edge) exp(-r^2 / 2 radius^2)
+  Vec2 hot_offset_m = Vec2::Zero();   // hot spot offset from the board centre (u right, v down on the face)
+  double width_m() const;         // board extent including the margin
+  double height_m() const;
+};
+
 struct Object {
-  std::string type;      // box | cylinder | rock | log | sign | sparse
+  std::string type;      // box | cylinder | rock | log | sign | sparse | board
   std::string name;
   Vec3 position = Vec3::Zero();  // base centre; z is above the terrain when on_ground
   bool on_ground = true;
@@ -110,6 +132,7 @@ struct Object {
   int pole_material = 0;         // sign pole
   SurfaceClass cls = SurfaceClass::kPositive;
   std::optional<Trajectory> trajectory;  // moving objects
+  std::optional<BoardSpec> board;        // type "board"
 };
 
 struct Illuminator {
@@ -140,6 +163,24 @@ struct Sensor {
   int motion_samples = 4;            // lwir: sub-frame renders over integration_s
 };
 
+// Raw (unrectified) mode of a rig: each camera has its own pinhole intrinsics and
+// OpenCV radial-tangential distortion, and the right camera is displaced from the
+// ideal rig (right camera `baseline_m` along the left camera's x, same orientation)
+// by a small rotation and translation. In OpenCV's stereo convention
+// x_right = R x_left + T with R = Rodrigues(right_rotation_error) and
+// T = -R (C + right_translation_error), C = (baseline_m, 0, 0): the right camera's
+// centre in the left camera frame is C + right_translation_error.
+struct RawCamera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels, pixel centres at integers
+  std::array<double, 5> distortion{};     // k1 k2 p1 p2 k3 (OpenCV order)
+};
+struct RawMode {
+  bool enabled = false;
+  RawCamera left, right;
+  Vec3 right_rotation_error = Vec3::Zero();     // rotation vector, radians (right_from_ideal_right)
+  Vec3 right_translation_error = Vec3::Zero();  // metres, offset of the right camera centre (left camera frame)
+};
+
 struct Rig {
   std::string name;
   int width = 640, height = 480;
@@ -150,6 +191,7 @@ struct Rig {
   double mount_roll = 0, mount_pitch = 0, mount_yaw = 0;  // radians; pitch > 0 looks down
   Sensor sensor;
   std::vector<Illuminator> illuminators;  // nir
+  RawMode raw;                      // raw (unrectified) images and their exact calibration
 };
 
 struct Sky {

@@ -46,7 +46,15 @@ double LwirShader::shade(const Hit* hit, const Vec3& dir, double footprint_m) co
   if (!hit) return sky;
   const Material& m = scene_.materials[hit->material];
   double t = m.temperature_c + m.temperature_variation_c * texture_value(m.texture, hit->texture_point, footprint_m);
-  return m.emissivity * planck_.radiance(t + kKelvin) + (1 - m.emissivity) * sky;
+  double e = m.emissivity;
+  if (hit->board) {
+    // A heated board: its own temperature field (non-uniform heating stays in the
+    // material's texture variation); the print changes the emissivity.
+    const BoardSpec& b = *hit->board_spec;
+    if (b.heated) t += board_temperature_c(b, hit->board_uv) - m.temperature_c;
+    e = board_mix(*hit->board, hit->board_uv, footprint_m, b.dark_emissivity, b.light_emissivity);
+  }
+  return e * planck_.radiance(t + kKelvin) + (1 - e) * sky;
 }
 
 cv::Mat lwir_sensor(const cv::Mat& radiance, const Sensor& s, const PlanckBand& planck, bool noise,

@@ -22,7 +22,9 @@ std::vector<Led> leds_in_world(const Rig& rig, const Pose& world_from_rig) {
 double NirShader::shade(const Hit* hit, const Vec3& dir, double footprint_m) const {
   if (!hit) return scene_.sky.nir;
   const Material& m = scene_.materials[hit->material];
-  double rho = textured_reflectance(m.nir_reflectance, m, *hit, footprint_m);
+  double rho = hit->board ? board_mix(*hit->board, hit->board_uv, footprint_m, hit->board_spec->dark_nir_reflectance,
+                                      hit->board_spec->light_nir_reflectance)
+                         : textured_reflectance(m.nir_reflectance, m, *hit, footprint_m);
   double e = 0;
   for (const auto& led : leds_) {
     Vec3 to_p = hit->point - led.position;

@@ -11,7 +11,9 @@ namespace noctua::synth {
 double VisibleShader::shade(const Hit* hit, const Vec3& dir, double footprint_m) const {
   if (!hit) return scene_.sky.visible;
   const Material& m = scene_.materials[hit->material];
-  double rho = textured_reflectance(m.albedo, m, *hit, footprint_m);
+  double rho = hit->board ? board_mix(*hit->board, hit->board_uv, footprint_m, hit->board_spec->dark_albedo,
+                                      hit->board_spec->light_albedo)
+                         : textured_reflectance(m.albedo, m, *hit, footprint_m);
   double e = scene_.light.ambient + scene_.light.sun * std::max(0.0, hit->normal.dot(scene_.light.direction));
   return rho * e;
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "synth/noise.hpp"
 #include "synth/primitives.hpp"
@@ -46,7 +47,8 @@ void World::add_part(Instance& inst, Primitive::Kind kind, const Pose& object_fr
   inst.parts.push_back(p);
 }
 
-World::World(const Scene& scene, const TerrainModel& terrain, double time) : scene_(scene), terrain_(terrain) {
+World::World(const Scene& scene, const TerrainModel& terrain, double time, const BoardTextures* boards)
+    : scene_(scene), terrain_(terrain) {
   const double inf = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < scene.objects.size(); ++k) {
     const Object& ob = scene.objects[k];
@@ -77,6 +79,14 @@ World::World(const Scene& scene, const TerrainModel& terrain, double time) : sce
       Pose axis = rotation(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY()).toRotationMatrix()) *
                   translation(Vec3(0, 0, -ob.height / 2));
       add_part(inst, K::kCylinder, axis, Vec3(ob.radius, ob.height, 0), ob.material);
+    } else if (ob.type == "board") {
+      // Centred on the object origin; the printed face at local x = +thickness / 2.
+      const BoardSpec& b = *ob.board;
+      add_part(inst, K::kBox, translation(Vec3(0, 0, -b.height_m() / 2)),
+               Vec3(ob.size.x() / 2, b.width_m() / 2, b.height_m()), ob.material);
+      if (!boards || k >= boards->size() || !(*boards)[k])
+        throw std::logic_error("World: board textures missing for object " + ob.name);
+      inst.board = (*boards)[k].get(), inst.board_spec = &b;
     } else if (ob.type == "sign") {
       const Vec3& s = ob.size;  // thickness, width, height
       add_part(inst, K::kBox, translation(Vec3(0, 0, ob.height)), Vec3(s.x() / 2, s.y() / 2, s.z()), ob.material);
@@ -138,6 +148,12 @@ std::optional<Hit> World::intersect_objects(const Vec3& o, const Vec3& d, double
   best->id = best_inst->id;
   best->material = best_part->material;
   best->texture_point = best_inst->world_from_object.inverse() * best->point + best_inst->texture_offset;
+  if (best_inst->board && best_normal_local.x() > 0.5) {
+    // Viewed from the front (looking along local -x, z up) the face's right is local +y.
+    Vec3 l = best_part->local_from_world * best->point;
+    best->board = best_inst->board, best->board_spec = best_inst->board_spec;
+    best->board_uv = Vec2(l.y() + best_inst->board_spec->width_m() / 2, best_inst->board_spec->height_m() - l.z());
+  }
   return best;
 }
 

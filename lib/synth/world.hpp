@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "synth/board.hpp"
 #include "synth/scene.hpp"
 #include "synth/terrain.hpp"
 #include "synth/trajectory.hpp"
@@ -23,11 +24,17 @@ struct Hit {
   int id = kSkyId;
   int material = 0;
   Vec3 texture_point;  // the point in the surface's texture frame
+  // On a calibration board's printed face: its texture and spec, and the face
+  // coordinates (u right, v down, metres from the top-left corner; board.hpp).
+  const BoardTexture* board = nullptr;
+  const BoardSpec* board_spec = nullptr;
+  Vec2 board_uv = Vec2::Zero();
 };
 
 class World {
  public:
-  World(const Scene& scene, const TerrainModel& terrain, double time);
+  // `boards` (board_textures(scene)) is needed when the scene has boards.
+  World(const Scene& scene, const TerrainModel& terrain, double time, const BoardTextures* boards = nullptr);
 
   // Nearest surface along origin + t * dir (dir unit) with t in (t_min, t_max).
   std::optional<Hit> intersect(const Vec3& origin, const Vec3& dir, double t_min, double t_max) const;
@@ -54,6 +61,8 @@ class World {
     Vec3 texture_offset;
     Vec3 lo, hi;  // world bounding box of its primitives
     std::vector<Primitive> parts;
+    const BoardTexture* board = nullptr;  // boards: the printed face is part 0's local +x face
+    const BoardSpec* board_spec = nullptr;
   };
   void add_part(Instance& inst, Primitive::Kind kind, const Pose& object_from_local, const Vec3& dims, int material);
 

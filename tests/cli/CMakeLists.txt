@@ -1,5 +1,5 @@
 noctua_add_test(cli_test SOURCES cli_helpers.cpp disparity_cli_test.cpp evaluate_cli_test.cpp filter_cli_test.cpp
-                resume_cli_test.cpp synth_cli_test.cpp calibrate_cli_test.cpp rectify_cli_test.cpp
+                resume_cli_test.cpp synth_cli_test.cpp synth_raw_cli_test.cpp calibrate_cli_test.cpp rectify_cli_test.cpp
                 LIBS noctua_io noctua_calib)
 add_dependencies(cli_test noctua-disparity noctua-evaluate noctua-filter noctua-synth noctua-calibrate noctua-rectify)
 # The calibrate / rectify tests share the synthetic rig of the calib unit tests.

@@ -19,10 +19,13 @@
 #include "io/image_io.hpp"
 #include "io/json_file.hpp"
 #include "io/sidecar.hpp"
+#include "calib/calibration_json.hpp"
+#include "synth/board.hpp"
 #include "synth/camera.hpp"
 #include "synth/elevation_map.hpp"
 #include "synth/frame.hpp"
 #include "synth/preview.hpp"
+#include "synth/rig_calibration.hpp"
 #include "synth/scene.hpp"
 #include "synth/trajectory.hpp"
 
@@ -103,14 +106,20 @@ struct Job {
   std::string right(size_t r, int i) const { return rig_dir(r) + "/right/" + frame_id(i) + ".png"; }
   std::string gt(size_t r, int i, const std::string& what) const { return rig_dir(r) + "/gt/" + frame_id(i) + what; }
   std::string preview_of(size_t r, int i) const { return rig_dir(r) + "/preview/" + frame_id(i) + ".png"; }
+  bool raw(size_t r) const { return scene.rigs[r].raw.enabled; }
+  // A rig's primary output: left disparity, or left depth for a raw rig (no disparity).
+  std::string primary(size_t r, int i) const { return gt(r, i, raw(r) ? ".depth.exr" : ".exr"); }
   // Frame i's outputs; the first one's sidecar is written last and marks the frame complete.
   std::vector<std::string> outputs(int i) const {
     std::vector<std::string> o;
-    for (size_t r : rigs) o.push_back(gt(r, i, ".exr"));
-    for (size_t r : rigs)
-      for (auto p : {left(r, i), right(r, i), gt(r, i, ".right.exr"), gt(r, i, ".depth.exr"), gt(r, i, ".nonocc.png"),
-                     gt(r, i, ".ids.png")})
+    for (size_t r : rigs) o.push_back(primary(r, i));
+    for (size_t r : rigs) {
+      for (auto p : {left(r, i), right(r, i), gt(r, i, ".nonocc.png"), gt(r, i, ".nonocc.right.png"), gt(r, i, ".ids.png")})
         o.push_back(p);
+      if (raw(r)) continue;  // raw: no disparity, and the depth is the primary output
+      o.push_back(gt(r, i, ".depth.exr"));
+      o.push_back(gt(r, i, ".right.exr"));
+    }
     if (preview)
       for (size_t r : rigs) o.push_back(preview_of(r, i));
     return o;
@@ -118,7 +127,7 @@ struct Job {
   std::vector<std::string> sequence_outputs() const {
     std::vector<std::string> o{out + "/poses.json", out + "/map/elevation.exr", out + "/map/classes.png"};
     if (preview) o.push_back(out + "/map/preview.png");
-    for (size_t r : rigs) o.push_back(rig_dir(r) + "/manifest.json");
+    for (size_t r : rigs) o.push_back(rig_dir(r) + "/manifest.json"), o.push_back(rig_dir(r) + "/calibration.json");
     return o;
   }
 };
@@ -159,7 +168,10 @@ json process_frame(app::Tool& tool, const Job& job, const synth::FrameContext& c
     auto with = [&](json extra, synth::View v) {
       json j = common;
       j.update(extra);
-      j["camera"] = camera_model(rig, v).to_json();
+      if (rig.raw.enabled)  // no rectified camera model: the lens and extrinsics are in calibration.json
+        j["calibration"] = "calibration.json", j["raw"] = true;
+      else
+        j["camera"] = camera_model(rig, v).to_json();
       j["world_from_camera"] = synth::pose_to_json(cam.world_from_camera(v));
       return j;
     };
@@ -175,14 +187,18 @@ json process_frame(app::Tool& tool, const Job& job, const synth::FrameContext& c
                                         {"encoding", enc}, {"stats", field_stats(*img)}}, v));
     }
     const io::DisparityEncoding fenc = io::DisparityEncoding::float_exr();
-    io::write_disparity(job.gt(r, i, ".right.exr"), f.disparity_right, fenc);
-    sidecars.emplace_back(job.gt(r, i, ".right.exr"),
-                          with({{"kind", "disparity"}, {"view", "right"}, {"encoding", fenc.to_json()},
-                                {"stats", field_stats(f.disparity_right)}}, synth::View::kRight));
+    if (!rig.raw.enabled) {
+      io::write_disparity(job.gt(r, i, ".right.exr"), f.disparity_right, fenc);
+      sidecars.emplace_back(job.gt(r, i, ".right.exr"),
+                            with({{"kind", "disparity"}, {"view", "right"}, {"encoding", fenc.to_json()},
+                                  {"stats", field_stats(f.disparity_right)}}, synth::View::kRight));
+    }
     io::write_image(job.gt(r, i, ".depth.exr"), f.depth);
     sidecars.emplace_back(job.gt(r, i, ".depth.exr"),
                           with({{"kind", "depth"}, {"view", "left"}, {"units", "m"}, {"invalid", "nan"},
-                                {"model", "Z = fx * baseline_m / (d + doffs)"}, {"stats", field_stats(f.depth)}},
+                                {"model", rig.raw.enabled ? "Z along the raw left camera's optical axis (calibration.json)"
+                                                          : "Z = fx * baseline_m / (d + doffs)"},
+                                {"stats", field_stats(f.depth)}},
                                synth::View::kLeft));
     io::write_image(job.gt(r, i, ".nonocc.png"), f.nonocc);
     sidecars.emplace_back(job.gt(r, i, ".nonocc.png"),
@@ -190,6 +206,13 @@ json process_frame(app::Tool& tool, const Job& job, const synth::FrameContext& c
                                 {"values", {{"255", "surface seen by both cameras"}, {"0", "occluded, out of the right view, or sky"}}},
                                 {"stats", {{"pixels", f.nonocc.total()}, {"nonocc", cv::countNonZero(f.nonocc)}}}},
                                synth::View::kLeft));
+    io::write_image(job.gt(r, i, ".nonocc.right.png"), f.nonocc_right);
+    sidecars.emplace_back(job.gt(r, i, ".nonocc.right.png"),
+                          with({{"kind", "mask"}, {"view", "right"}, {"region", "nonocc"},
+                                {"values", {{"255", "surface of a right pixel seen by both cameras"},
+                                            {"0", "occluded, out of the left view, or sky"}}},
+                                {"stats", {{"pixels", f.nonocc_right.total()}, {"nonocc", cv::countNonZero(f.nonocc_right)}}}},
+                               synth::View::kRight));
     io::write_image(job.gt(r, i, ".ids.png"), f.ids);
     sidecars.emplace_back(job.gt(r, i, ".ids.png"), with({{"kind", "surface_ids"}, {"view", "left"},
                                                           {"legend", surface_legend(job.scene)}}, synth::View::kLeft));
@@ -197,14 +220,23 @@ json process_frame(app::Tool& tool, const Job& job, const synth::FrameContext& c
       io::write_image(job.preview_of(r, i), synth::preview_strip(f, job.preview_width));
       sidecars.emplace_back(job.preview_of(r, i),
                             json{{"kind", "preview"}, {"frame", common["frame"]}, {"rig", rig.name},
-                                 {"panels", {"left image (percentile stretch)", "GT disparity (turbo, 0..max, black: none)",
-                                             "surface ids", "non-occlusion mask"}}});
+                                 {"panels", rig.raw.enabled
+                                                ? json{"left raw image (percentile stretch)", "right raw image",
+                                                       "GT left depth (turbo, min..max, black: none)", "non-occlusion mask"}
+                                                : json{"left image (percentile stretch)", "GT disparity (turbo, 0..max, black: none)",
+                                                       "surface ids", "non-occlusion mask"}}});
+    }
+    if (rig.raw.enabled) {
+      stats[rig.name] = field_stats(f.depth);
+      continue;  // the depth sidecar (written above) is this rig's primary one
     }
     io::write_disparity(job.gt(r, i, ".exr"), f.disparity, fenc);
     json ds = field_stats(f.disparity);
+    // The largest disparity of either view: the search range this frame needs.
+    double dmax = std::max(ds.value("max", 0.0), field_stats(f.disparity_right).value("max", 0.0));
     stats[rig.name] = ds;
     sidecars.emplace_back(job.gt(r, i, ".exr"), with({{"kind", "disparity"}, {"view", "left"}, {"encoding", fenc.to_json()},
-                                                      {"stats", ds}}, synth::View::kLeft));
+                                                      {"stats", ds}, {"max_disparity", dmax}}, synth::View::kLeft));
   }
   double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   json prov = app::provenance(tool, job.options, job.hash, {job.scene_path}, started, secs);
@@ -232,21 +264,46 @@ void write_sequence(app::Tool& tool, const Job& job, const synth::TerrainModel& 
   json rigs = json::array();
   for (size_t r : job.rigs) {
     const synth::Rig& rig = job.scene.rigs[r];
-    synth::Pose left = synth::rig_from_left_camera(rig), right = left;
-    right.translation() = left * synth::Vec3(rig.baseline_m, 0, 0);
-    json rj{{"name", rig.name}, {"modality", rig.sensor.modality}, {"camera", camera_model(rig, synth::View::kLeft).to_json()},
-            {"rig_from_left_camera", synth::pose_to_json(left)}, {"rig_from_right_camera", synth::pose_to_json(right)}};
+    synth::Pose left = synth::rig_from_left_camera(rig), right = left * synth::left_from_right_camera(rig);
+    json rj{{"name", rig.name}, {"modality", rig.sensor.modality}, {"raw", rig.raw.enabled},
+            {"rig_from_left_camera", synth::pose_to_json(left)}, {"rig_from_right_camera", synth::pose_to_json(right)},
+            {"calibration", "calibration.json"}};
+    if (!rig.raw.enabled) rj["camera"] = camera_model(rig, synth::View::kLeft).to_json();
     rigs.push_back(rj);
+    // The exact calibration, in noctua-calibrate's format (noctua-rectify reads it).
+    json target = nullptr;
+    for (const auto& ob : job.scene.objects)
+      if (ob.board) target = ob.board->target.to_json();
+    json cal = calib::calibration_to_json(synth::rig_calibration(rig, target));
+    cal["provenance"] = prov();
+    io::write_json_atomic(job.rig_dir(r) + "/calibration.json", cal);
     json frames = json::array();
+    double seq_max = 0;
     for (int i = 0; i < job.frames; ++i) {
-      frames.push_back({{"id", frame_id(i)}, {"t", job.scene.frame_time(i)},
-                        {"left", "left/" + frame_id(i) + ".png"}, {"right", "right/" + frame_id(i) + ".png"},
-                        {"gt", "gt/" + frame_id(i) + ".exr"}, {"gt_right", "gt/" + frame_id(i) + ".right.exr"},
-                        {"masks", {{"nonocc", "gt/" + frame_id(i) + ".nonocc.png"}}},
-                        {"pose", poses[i]["world_from_rig"]}});
+      const std::string id = frame_id(i);
+      json fj{{"id", id}, {"t", job.scene.frame_time(i)}, {"left", "left/" + id + ".png"}, {"right", "right/" + id + ".png"}};
+      if (rig.raw.enabled) {
+        fj["depth"] = "gt/" + id + ".depth.exr";
+      } else {
+        fj["gt"] = "gt/" + id + ".exr", fj["gt_right"] = "gt/" + id + ".right.exr";
+        // The frame's largest ground-truth disparity (from its sidecar, when this or an
+        // earlier run rendered it), rounded up to the multiple of 16 every matcher accepts.
+        const std::string side = io::sidecar_path(job.gt(r, i, ".exr"));
+        if (io::file_exists(side)) {
+          double dmax = io::read_json_file(side).value("max_disparity", 0.0);
+          if (dmax > 0) {
+            fj["max_disparity"] = 16 * static_cast<int>(std::ceil(dmax / 16)), fj["gt_max_disparity"] = dmax;
+            seq_max = std::max(seq_max, dmax);
+          }
+        }
+      }
+      fj["masks"] = {{"nonocc", "gt/" + id + ".nonocc.png"}, {"nonocc_right", "gt/" + id + ".nonocc.right.png"}};
+      fj["pose"] = poses[i]["world_from_rig"];
+      frames.push_back(fj);
     }
-    io::write_json_atomic(job.rig_dir(r) + "/manifest.json",
-                          {{"version", 1}, {"frames", frames}, {"rig", rj}, {"provenance", prov()}});
+    json manifest{{"version", 1}, {"frames", frames}, {"rig", rj}, {"provenance", prov()}};
+    if (seq_max > 0) manifest["max_disparity"] = 16 * static_cast<int>(std::ceil(seq_max / 16)), manifest["gt_max_disparity"] = seq_max;
+    io::write_json_atomic(job.rig_dir(r) + "/manifest.json", manifest);
   }
   io::write_json_atomic(job.out + "/poses.json", {{"version", 1}, {"frames", poses}, {"rigs", rigs},
                                                    {"convention", "world_from_rig: rig x forward, y left, z up; quaternion [x, y, z, w]"},
@@ -307,7 +364,8 @@ int run(int argc, char** argv) {
       throw Error(ExitCode::kUsage, "noctua-synth: " + p + ": output exists (pass --overwrite to replace it or --resume)");
   synth::TerrainModel terrain(job.scene.terrain);
   synth::PlanckBand planck;
-  synth::FrameContext ctx{job.scene, terrain, planck};
+  const synth::BoardTextures boards = synth::board_textures(job.scene);
+  synth::FrameContext ctx{job.scene, terrain, planck, &boards};
   app::BatchSpec spec;
   for (int i = 0; i < job.frames; ++i) spec.ids.push_back(frame_id(i));
   spec.options_hash = job.hash;

@@ -74,7 +74,7 @@ TEST(SynthScene, FocalLengthMustBeGivenExactlyOnce) {
 TEST(SynthScene, WrongTypesAndChoicesAreRejected) {
   json j = test::small_scene_json();
   j["objects"][1]["type"] = "boks";
-  EXPECT_CONTAINS(error_of(j), "objects[1].type = \"boks\": expected one of box|cylinder|rock|log|sign|sparse (did you mean box?)");
+  EXPECT_CONTAINS(error_of(j), "objects[1].type = \"boks\": expected one of box|cylinder|rock|log|sign|sparse|board (did you mean box?)");
   j = test::small_scene_json();
   j["sequence"]["frames"] = 2.5;
   EXPECT_CONTAINS(error_of(j), "sequence.frames = 2.5: expected a whole number");
