@@ -43,7 +43,7 @@ std::string half_size_scene(const TempDir& dir) {
 }
 
 // Renders the scene once for every test of this file.
-class SynthRaw : public ::testing::Test {
+class cli_test_synth_raw : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
@@ -54,9 +54,9 @@ class SynthRaw : public ::testing::Test {
   static std::string rig(const std::string& f) { return *dir_ / ("run/thermal/" + f); }
   static TempDir* dir_;
 };
-TempDir* SynthRaw::dir_ = nullptr;
+TempDir* cli_test_synth_raw::dir_ = nullptr;
 
-TEST_F(SynthRaw, WritesRawOutputsAndTheExactCalibration) {
+TEST_F(cli_test_synth_raw, WritesRawOutputsAndTheExactCalibration) {
   for (const char* f : {"calibration.json", "manifest.json", "left/000017.png", "right/000017.png",
                         "gt/000017.depth.exr", "gt/000017.nonocc.png", "gt/000017.nonocc.right.png"})
     EXPECT_TRUE(exists(rig(f))) << f;
@@ -70,7 +70,7 @@ TEST_F(SynthRaw, WritesRawOutputsAndTheExactCalibration) {
   EXPECT_EQ(side["calibration"], "calibration.json");
 }
 
-TEST_F(SynthRaw, CalibrateRecoversFocalAndBaseline) {
+TEST_F(cli_test_synth_raw, CalibrateRecoversFocalAndBaseline) {
   const std::string out = *dir_ / "cal.json";
   RunResult r = run_tool("noctua-calibrate", {rig("left/*.png"), rig("right/*.png"), "--target.cols", "9",
                                               "--target.rows", "6", "--target.square_m", "0.08", "--out", out});
@@ -86,7 +86,7 @@ TEST_F(SynthRaw, CalibrateRecoversFocalAndBaseline) {
   EXPECT_NEAR(gb / tb, 1.0, 0.01) << gb << " vs " << tb;
 }
 
-TEST_F(SynthRaw, ExactCalibrationRectifiesTheRawPairs) {
+TEST_F(cli_test_synth_raw, ExactCalibrationRectifiesTheRawPairs) {
   const std::string rect = *dir_ / "rect";
   RunResult r = run_tool("noctua-rectify", {"--manifest", rig("manifest.json"), "--calibration", rig("calibration.json"),
                                             "--out", rect});
@@ -94,7 +94,8 @@ TEST_F(SynthRaw, ExactCalibrationRectifiesTheRawPairs) {
   calib::TargetSpec target;
   target.cols = 9, target.rows = 6, target.square_m = kSquare;
   std::vector<double> dy, square;
-  for (const char* id : {"000000", "000003", "000008", "000013"}) {
+  // The boards at 2.5-2.6 m: farther ones (half size, 9-px squares) have noisy disparities.
+  for (const char* id : {"000000", "000003", "000011", "000012"}) {
     json side = read_json(rect + "/left/" + id + ".png.json");
     const double f = side["camera"]["fx"].get<double>(), cx = side["camera"]["cx"].get<double>();
     const double cy = side["camera"]["cy"].get<double>(), b = side["camera"]["baseline_m"].get<double>();
@@ -111,8 +112,10 @@ TEST_F(SynthRaw, ExactCalibrationRectifiesTheRawPairs) {
       double z = f * b / (dl.points[k].x - dr.points[k].x);
       p.emplace_back((dl.points[k].x - cx) * z / f, (dl.points[k].y - cy) * z / f, z);
     }
-    for (int row = 0; row < 6; ++row)
-      for (int col = 0; col + 1 < 9; ++col) square.push_back(cv::norm(p[row * 9 + col + 1] - p[row * 9 + col]));
+    // Whole rows and columns (8 and 5 squares): the length of a short noisy vector is
+    // biased up by its noise, which a far board's disparity has plenty of.
+    for (int row = 0; row < 6; ++row) square.push_back(cv::norm(p[row * 9 + 8] - p[row * 9]) / 8);
+    for (int col = 0; col < 9; ++col) square.push_back(cv::norm(p[45 + col] - p[col]) / 5);
   }
   std::sort(dy.begin(), dy.end());
   EXPECT_LT(dy[dy.size() / 2], 0.1) << "median |dy| of the board corners";

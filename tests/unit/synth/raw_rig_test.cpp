@@ -4,10 +4,13 @@
 // to the right pixel whose ray passes through that point.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <opencv2/calib3d.hpp>
 
 #include "calib/calibration_json.hpp"
 #include "core/error.hpp"
+#include "core/parallel.hpp"
+#include "synth/frame.hpp"
 #include "synth/camera.hpp"
 #include "synth/distortion.hpp"
 #include "synth/rig_calibration.hpp"
@@ -88,6 +91,24 @@ TEST(RawRig, WrittenCalibrationDescribesTheRays) {
       ++checked;
     }
   EXPECT_GT(checked, 20);
+}
+
+TEST(RawRig, RenderIsByteIdenticalForOneAndTwoThreads) {
+  Scene s = raw_scene();
+  TerrainModel terrain(s.terrain);
+  PlanckBand planck;
+  RigFrame f[2];
+  for (int t = 0; t < 2; ++t)
+    run_with_threads(t + 1, [&] { f[t] = render_frame({s, terrain, planck}, 1, {0}, FrameSettings{}).front(); });
+  auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && a.type() == b.type() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+  };
+  EXPECT_TRUE(f[0].disparity.empty()) << "a raw rig has no disparity";
+  EXPECT_TRUE(same(f[0].left, f[1].left));
+  EXPECT_TRUE(same(f[0].right, f[1].right));
+  EXPECT_TRUE(same(f[0].depth, f[1].depth));
+  EXPECT_TRUE(same(f[0].nonocc_right, f[1].nonocc_right));
+  EXPECT_GT(cv::countNonZero(f[0].nonocc_right), f[0].nonocc_right.total() / 4);
 }
 
 TEST(RawRig, SchemaErrorsNameTheKey) {
