@@ -20,5 +20,10 @@ function(noctua_add_test name)
             -D "LABELS=${T_LABELS}" -D "WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR}" -D "OUT=${suites}"
             -P ${CMAKE_SOURCE_DIR}/cmake/NoctuaDiscoverSuites.cmake
     BYPRODUCTS ${suites} VERBATIM)
-  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${suites})
+  # Until the executable is built its suites are unknown: one failing entry says so.
+  set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake")
+  file(WRITE ${include_file}
+       "if(EXISTS \"${suites}\")\n  include(\"${suites}\")\nelse()\n"
+       "  add_test(${name}_NOT_BUILT ${name}_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include_file})
 endfunction()

@@ -235,7 +235,9 @@ Calibration calibrate_stereo(const std::vector<StereoView>& views, cv::Size size
         s.rms_right_px = view_rms(pr.r, r, t, *c.right);
       }
     } else {  // left out before the stereo fit: the mono fits' residuals
-      s.points = static_cast<int>((views[i].left ? views[i].left : views[i].right)->image.size());
+      // Neither camera may have seen the target: then no points (not a read of an empty optional).
+      const auto& seen = views[i].left ? views[i].left : views[i].right;
+      s.points = seen ? static_cast<int>(seen->image.size()) : 0;
       for (size_t k = 0; k < li.size(); ++k)
         if (li[k] == i) s.rms_left_px = ml.view_rms[k];
       for (size_t k = 0; k < ri.size(); ++k)
