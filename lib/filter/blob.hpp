@@ -25,4 +25,8 @@ struct BlobOptions {
 // Sets the pixels of small regions to NaN.
 void remove_blobs(cv::Mat& disp, const BlobOptions& o);
 
+// The same regions (neighbours within max_diff_px): large = 1 (CV_8UC1) on the
+// pixels of regions with at least min_area_px pixels, 0 elsewhere.
+void mark_large_regions(const cv::Mat& disp, double max_diff_px, int min_area_px, cv::Mat& large);
+
 }  // namespace noctua::filter

@@ -4,13 +4,17 @@
 #include <limits>
 
 #include "core/parallel.hpp"
+#include "filter/blob.hpp"
 
 namespace noctua::filter {
 namespace {
 
 // Which sides of pixel i of a line (n pixels, `stride` apart) hold a neighbour
 // in front of it (bits 0/1: before/after) and behind it (bits 2/3).
-unsigned sides(const float* line, int n, size_t stride, int i, const StreamerOptions& o, int reach) {
+// large (stride mstride): nonzero where a pixel's region is large enough to be a
+// foreground; nullptr: every pixel is.
+unsigned sides(const float* line, const uint8_t* large, int n, size_t stride, size_t mstride, int i,
+               const StreamerOptions& o, int reach) {
   const float d = line[size_t(i) * stride];
   unsigned s = 0;
   for (int k = 1; k <= reach; ++k) {
@@ -21,7 +25,7 @@ unsigned sides(const float* line, int n, size_t stride, int i, const StreamerOpt
       const float e = line[size_t(j) * stride];  // NaN: neither comparison holds
       // In front: j and the support_px - 1 pixels beyond it (away from p), so
       // that a lone speckle is no foreground.
-      bool front = e > d + margin;
+      bool front = e > d + margin && (!large || large[size_t(j) * mstride]);
       for (int m = 1; front && m < o.support_px; ++m) {
         const int jj = side == 0 ? j - m : j + m;
         front = jj >= 0 && jj < n && line[size_t(jj) * stride] > d + margin;
@@ -41,10 +45,14 @@ bool removed(unsigned s, bool far_side) {
 }  // namespace
 
 void remove_streamers(cv::Mat& disp, const StreamerOptions& o) {
-  thread_local cv::Mat copy;  // reused between frames (fresh pages are expensive)
+  thread_local cv::Mat copy, large_regions;  // reused between frames (fresh pages are expensive)
   disp.copyTo(copy);
-  // The workers must read this thread's copy, not their own thread_local.
+  const bool regions = o.min_region_px > 1;
+  if (regions) mark_large_regions(copy, o.region_diff_px, o.min_region_px, large_regions);
+  // The workers must read this thread's buffers, not their own thread_locals.
   const cv::Mat& in = copy;
+  const cv::Mat& large = large_regions;
+  const size_t mask_stride = regions ? large.step1() : 0;
   const int W = in.cols, H = in.rows;
   const size_t row_stride = in.step1();
   const bool far_side = o.rule == "far_side";
@@ -53,10 +61,13 @@ void remove_streamers(cv::Mat& disp, const StreamerOptions& o) {
     for (int y = int(blk) * kRows; y < std::min(H, int(blk + 1) * kRows); ++y) {
       float* out = disp.ptr<float>(y);
       const float* row = in.ptr<float>(y);
+      const uint8_t* mrow = regions ? large.ptr<uint8_t>(y) : nullptr;
+      const uint8_t* mcol = regions ? large.ptr<uint8_t>(0) : nullptr;
       for (int x = 0; x < W; ++x) {
         if (!std::isfinite(row[x])) continue;
-        if (removed(sides(row, W, 1, x, o, o.reach_x), far_side) ||
-            removed(sides(in.ptr<float>(0) + x, H, row_stride, y, o, o.reach_y), far_side))
+        if (removed(sides(row, mrow, W, 1, 1, x, o, o.reach_x), far_side) ||
+            removed(sides(in.ptr<float>(0) + x, mcol ? mcol + x : nullptr, H, row_stride, mask_stride, y, o, o.reach_y),
+                    far_side))
           out[x] = std::numeric_limits<float>::quiet_NaN();
       }
     }

@@ -20,6 +20,11 @@
 // reach of the rule however long the reach. With support_px = s > 1, a
 // neighbour is in front only when it and the s - 1 pixels beyond it (away from
 // p) all are: a speckle narrower than s does not count as a foreground edge.
+// With min_region_px = r > 1, a neighbour is in front only when it also belongs
+// to a region of at least r pixels (4-connected, neighbours within
+// region_diff_px; blob's regions on the input): the near side of a step must be
+// a surface, so that the many small speckles of a raw map do not take their
+// surroundings with them.
 //  - rule far_side (default): p is removed when some neighbour along its row or
 //    column lies in front of it. This is the trio test generalised: the three
 //    pixels are the near-side pixel, p, and whatever lies beyond p; only the
@@ -45,6 +50,8 @@ struct StreamerOptions {
   int reach_x = 8;                // pixels searched on each side along rows [px]
   int reach_y = 6;                // pixels searched on each side along columns [px]
   int support_px = 1;             // consecutive pixels that make a neighbour "in front" [px]
+  int min_region_px = 1;          // a neighbour in front must lie in a region this large [px]
+  double region_diff_px = 1.0;    // neighbour step within such a region (as blob.max_diff_px) [px]
 
   template <class V>
   void visit(V& v) {
@@ -57,6 +64,10 @@ struct StreamerOptions {
     v("reach_y", reach_y, Meta("Pixels searched on each side along columns").in("px").range(0, 64));
     v("support_px", support_px, Meta("A neighbour is in front only with this many consecutive pixels in front "
                                      "(counted away from the pixel; spares the surroundings of speckles)").in("px").range(1, 64));
+    v("min_region_px", min_region_px, Meta("A neighbour is in front only when its region (4-connected, steps up to "
+                                           "region_diff_px) has this many pixels: speckles are no foreground")
+                                          .in("px").range(1, 1 << 30));
+    v("region_diff_px", region_diff_px, Meta("Largest step between neighbours of one region, for min_region_px").in("px").min(0));
   }
 };
 

@@ -7,7 +7,11 @@
 //    true surface by more than 2 px (noctua-evaluate's bad threshold), the share
 //    it removes; and the share of correct estimates (|err| <= 1 px) it keeps,
 //    both on those object-edge pixels (asserted) and over the whole image
-//    (printed: the far-side rule also takes correct background next to edges).
+//    (printed: the far-side rule also takes correct background next to edges,
+//    78 %). With a region minimum for the near side (min_region_px) the
+//    whole-image figure is asserted (>= 95 %) and the removal share printed
+//    (about half: the 80 % and the whole-image 95 % are not met
+//    together by any setting tried; see the README).
 //  - multires (mask and preserve, max_diff_px 1.5): the same on the container
 //    wall (all its pixels).
 #include <gtest/gtest.h>
@@ -115,6 +119,21 @@ TEST_F(FilterOnLwirRoad, StreamerRemovesPointsBehindObjectEdges) {
   ASSERT_GT(s.behind, 50);
   EXPECT_GE(s.removed_percent(), 80.0);
   EXPECT_GE(s.kept_percent(), 95.0);
+}
+
+TEST_F(FilterOnLwirRoad, StreamerWithARegionMinimumSparesTheSurroundingsOfSpeckles) {
+  // The near side must lie in a region of >= 3000 px (steps <= 3 px): the raw
+  // map's near speckles no longer take their surroundings, and the whole-image
+  // keep figure rises above 95 %; but the objects' near sides are fragmented at
+  // L0, so the share of behind-the-surface points removed falls to about half
+  // (printed, below the 80 %: no setting of this rule meets both).
+  const Share plain = run_chain("streamer-plain", {"--chain", "streamer"}, kObjects, 3);
+  const Share s = run_chain("streamer-regions", {"--chain", "streamer", "--streamer.min_region_px", "3000",
+                                                 "--streamer.region_diff_px", "3"}, kObjects, 3);
+  EXPECT_GE(s.all_kept_percent(), 95.0);
+  EXPECT_GE(s.kept_percent(), 95.0);
+  EXPECT_GT(s.all_kept_percent(), plain.all_kept_percent() + 10.0);
+  EXPECT_GT(s.removed_percent(), 40.0);
 }
 
 TEST_F(FilterOnLwirRoad, MultiresRemovesPhantomsBehindTheRepeatedTexture) {

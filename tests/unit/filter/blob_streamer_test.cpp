@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+
+#include "core/parallel.hpp"
 #include "filter/blob.hpp"
 #include "filter_test_util.hpp"
 #include "filter/streamer.hpp"
@@ -157,6 +160,31 @@ TEST(Streamer, SlopeAllowanceSparesTheGroundAtAnyReach) {
   o.slope_px = 0.4;  // a steeper surface than the allowance is cut
   remove_streamers(d, o);
   EXPECT_GT(cv::norm(d != d), 0.0);
+}
+
+TEST(Streamer, SpecklesInFrontRemoveNothingWithARegionMinimum) {
+  // Background 10 with a 2x2 speckle at 40 and a 10x10 foreground block at 40.
+  cv::Mat d = constant(30, 40, 10.f);
+  d(cv::Rect(5, 5, 2, 2)).setTo(40.f);
+  d(cv::Rect(20, 10, 10, 10)).setTo(40.f);
+  StreamerOptions o;
+  o.reach_x = 2, o.reach_y = 2;
+  cv::Mat plain = d.clone();
+  remove_streamers(plain, o);
+  EXPECT_TRUE(std::isnan(plain.at<float>(5, 7)));  // without the minimum, the speckle takes its surroundings
+  o.min_region_px = 20;
+  remove_streamers(d, o);
+  for (int y = 3; y < 9; ++y)
+    for (int x = 3; x < 9; ++x) EXPECT_FALSE(std::isnan(d.at<float>(y, x))) << x << "," << y;
+  EXPECT_TRUE(std::isnan(d.at<float>(15, 30)) && std::isnan(d.at<float>(15, 31)));  // right of the block
+  EXPECT_TRUE(std::isnan(d.at<float>(9, 25)) && std::isnan(d.at<float>(20, 25)));   // above and below it
+  EXPECT_FLOAT_EQ(d.at<float>(15, 32), 10.f);                                        // beyond the reach
+  EXPECT_FLOAT_EQ(d.at<float>(15, 25), 40.f);                                        // the block stays
+  // 1 and 2 threads agree.
+  cv::Mat one = plain.clone(), two = plain.clone();
+  run_with_threads(1, [&] { remove_streamers(one, o); });
+  run_with_threads(2, [&] { remove_streamers(two, o); });
+  EXPECT_EQ(std::memcmp(one.data, two.data, one.total() * one.elemSize()), 0);  // bitwise (NaN included)
 }
 
 }  // namespace

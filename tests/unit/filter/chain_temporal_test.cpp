@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "core/parallel.hpp"
 #include "expect_error.hpp"
 #include "filter/filter.hpp"
@@ -60,6 +62,65 @@ TEST(Chain, OneThreadEqualsTwoThreads) {
   EXPECT_EQ(cv::countNonZero(one.removed_by), cv::countNonZero(two.removed_by));
   EXPECT_GT(cv::countNonZero(one.removed_by), 0);
   for (size_t k = 0; k < one.stats.size(); ++k) EXPECT_EQ(one.stats[k].removed, two.stats[k].removed);
+}
+
+// The chain's counts, labels and values against the definition, filter by
+// filter on copies (removals only, then a value filter, then removals again),
+// and the same when the chain runs on its own previous output.
+TEST(Chain, CountsAndLabelsMatchTheirDefinition) {
+  OptionSet o;
+  for (const auto& f : filter_registry()) f.declare(o);
+  o.apply_assignment("blob.min_area_px=8", "test");
+  o.apply_assignment("fill.max_gap_px=3", "test");
+  const auto names = parse_chain("fattening,blob,fill,median,blob", "chain");
+  std::vector<std::unique_ptr<Filter>> owned;
+  std::vector<const Filter*> chain;
+  for (const auto& n : names) owned.push_back(find_filter(n)->create(o)), chain.push_back(owned.back().get());
+  cv::RNG rng(5);
+  cv::Mat d(61, 77, CV_32FC1), img(61, 77, CV_8UC1);
+  rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      d.at<float>(y, x) = rng.uniform(0, 9) == 0 ? kNan : (x / 11 % 2 ? 25.f : 8.f) + float(rng.uniform(0, 3));
+  FilterInputs in;
+  in.image = img;
+  ChainResult r;
+  run_chain(d, chain, names, in, r);
+  cv::Mat cur = d.clone(), by = cv::Mat::zeros(d.size(), CV_8UC1), value(d.size(), CV_32FC1, cv::Scalar(kNan));
+  for (size_t k = 0; k < chain.size(); ++k) {
+    const cv::Mat before = cur.clone();
+    chain[k]->apply(cur, in);
+    long long valid = 0, removed = 0, added = 0, changed = 0;
+    for (int y = 0; y < d.rows; ++y)
+      for (int x = 0; x < d.cols; ++x) {
+        const float b = before.at<float>(y, x), a = cur.at<float>(y, x);
+        const bool was = std::isfinite(b), is = std::isfinite(a);
+        valid += was, removed += was && !is, added += !was && is;
+        changed += was && is && std::memcmp(&a, &b, sizeof a) != 0;
+        if (was && !is) by.at<uint8_t>(y, x) = uint8_t(k + 1), value.at<float>(y, x) = b;
+      }
+    EXPECT_EQ(r.stats[k].valid_in, valid) << k;
+    EXPECT_EQ(r.stats[k].removed, removed) << k;
+    EXPECT_EQ(r.stats[k].added, added) << k;
+    EXPECT_EQ(r.stats[k].changed, changed) << k;
+  }
+  EXPECT_GT(r.stats[1].removed, 0);
+  EXPECT_GT(r.stats[2].added, 0);
+  EXPECT_GT(r.stats[3].changed, 0);
+  auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+  };
+  EXPECT_TRUE(same(r.disparity, cur));
+  EXPECT_TRUE(same(r.removed_by, by));
+  EXPECT_TRUE(same(r.removed_value, value));
+  // On its own output: the input is read before the outputs are overwritten.
+  ChainResult again;
+  run_chain(r.disparity, chain, names, in, again);
+  run_chain(r.disparity, chain, names, in, r);
+  EXPECT_TRUE(same(r.disparity, again.disparity));
+  EXPECT_TRUE(same(r.removed_by, again.removed_by));
+  EXPECT_TRUE(same(r.removed_value, again.removed_value));
+  EXPECT_EQ(r.stats[0].valid_in, again.stats[0].valid_in);
 }
 
 TEST(Chain, UnknownFilterNamesTheKeyAndSuggests) {
