@@ -23,3 +23,9 @@ noctua_add_test(calibrate_online_cli_test SOURCES cli_helpers.cpp calibrate_onli
 add_dependencies(calibrate_online_cli_test noctua-calibrate)
 target_include_directories(calibrate_online_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(calibrate_online_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-calibrate --online.input on noctua-synth raw rigs (turned right camera). It renders
+# 3 rigs x 6 frames once (~16 s CPU) and runs the tool 3 times: slow on the shared machine.
+noctua_add_test(calibrate_online_synth_cli_test SOURCES cli_helpers.cpp calibrate_online_synth_cli_test.cpp
+                LIBS noctua_io noctua_calib LABELS slow)
+add_dependencies(calibrate_online_synth_cli_test noctua-synth noctua-calibrate)
+target_compile_definitions(calibrate_online_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
