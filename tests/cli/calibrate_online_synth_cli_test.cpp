@@ -4,7 +4,9 @@
 // come from the rig as calibrated, the later ones from the same rig with the turned
 // right camera; noctua-calibrate watches with the unperturbed rig's exact
 // calibration.json, must detect the turn at frame 3 and re-estimate the right
-// camera's rotation to within 0.02 degrees of the turned rig's calibration.json.
+// camera's rotation: pitch and roll within 0.02 degrees of the turned rig's
+// calibration.json, yaw (hardly observable from rows) within 3 sigma of the fit's
+// own uncertainty (~0.02 degrees here; the pitch run's yaw is 0.05 degrees off).
 //
 // The synth keeps the right camera centre (T = -R (C + t_err)), so a turned rig's
 // calibration is R' = dR R, T' = dR T: exactly the re-fit's model.
