@@ -16,31 +16,6 @@ namespace {
 
 using test::kNan;
 
-// Removes the 4-connected regions (neighbours within max_diff) smaller than min_area.
-cv::Mat reference(const cv::Mat& in, const BlobOptions& o) {
-  cv::Mat out = in.clone();
-  cv::Mat seen = cv::Mat::zeros(in.size(), CV_8UC1);
-  for (int y0 = 0; y0 < in.rows; ++y0)
-    for (int x0 = 0; x0 < in.cols; ++x0) {
-      if (seen.at<uint8_t>(y0, x0) || !std::isfinite(in.at<float>(y0, x0))) continue;
-      std::vector<cv::Point> todo{{x0, y0}}, region;
-      seen.at<uint8_t>(y0, x0) = 1;
-      while (!todo.empty()) {
-        const cv::Point p = todo.back();
-        todo.pop_back();
-        region.push_back(p);
-        for (const cv::Point q : {p + cv::Point(1, 0), p - cv::Point(1, 0), p + cv::Point(0, 1), p - cv::Point(0, 1)}) {
-          if (q.x < 0 || q.y < 0 || q.x >= in.cols || q.y >= in.rows || seen.at<uint8_t>(q)) continue;
-          const float a = in.at<float>(p), b = in.at<float>(q);
-          if (std::isfinite(b) && std::abs(a - b) <= float(o.max_diff_px)) seen.at<uint8_t>(q) = 1, todo.push_back(q);
-        }
-      }
-      if (long(region.size()) < o.min_area_px)
-        for (const auto& p : region) out.at<float>(p) = kNan;
-    }
-  return out;
-}
-
 cv::Mat random_map(cv::RNG& rng, int rows, int cols) {
   cv::Mat d(rows, cols, CV_32FC1);
   const int kind = rng.uniform(0, 3);
@@ -77,7 +52,7 @@ TEST(BlobRuns, SameRegionsAsAFloodFillOnRandomMaps) {
       BlobOptions o;
       o.min_area_px = 1 + rng.uniform(0, 40);
       o.max_diff_px = rng.uniform(0, 3) * 0.5;
-      const cv::Mat want = reference(d, o);
+      const cv::Mat want = test::blobs_by_flood_fill(d, o);
       cv::Mat one = d.clone(), two = d.clone();
       run_with_threads(1, [&] { remove_blobs(one, o); });
       run_with_threads(2, [&] { remove_blobs(two, o); });
@@ -96,7 +71,7 @@ TEST(BlobRuns, EmptyRowsColumnsAndRoiViews) {
   view(cv::Rect(0, 0, 3, 3)).setTo(30.f);  // a 9 px speckle at the view's corner
   BlobOptions o;
   o.min_area_px = 10;
-  const cv::Mat want = reference(view, o);
+  const cv::Mat want = test::blobs_by_flood_fill(view, o);
   remove_blobs(view, o);
   expect_same(view, want, 0);
   EXPECT_TRUE(std::isnan(big.at<float>(10, 10)));

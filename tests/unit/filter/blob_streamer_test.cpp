@@ -38,30 +38,6 @@ TEST(Blob, ChainsOfSmallStepsFormOneRegion) {
   EXPECT_EQ(count_valid(d), 0);
 }
 
-// Reference: flood fill from every unvisited valid pixel.
-cv::Mat blobs_by_flood_fill(cv::Mat d, const BlobOptions& o) {
-  cv::Mat seen = cv::Mat::zeros(d.size(), CV_8UC1);
-  const cv::Mat in = d.clone();
-  for (int y0 = 0; y0 < d.rows; ++y0)
-    for (int x0 = 0; x0 < d.cols; ++x0) {
-      if (seen.at<uint8_t>(y0, x0) || !std::isfinite(in.at<float>(y0, x0))) continue;
-      std::vector<cv::Point> todo{{x0, y0}}, region;
-      seen.at<uint8_t>(y0, x0) = 1;
-      while (!todo.empty()) {
-        const cv::Point p = todo.back();
-        todo.pop_back();
-        region.push_back(p);
-        for (const cv::Point q : {p + cv::Point(1, 0), p - cv::Point(1, 0), p + cv::Point(0, 1), p - cv::Point(0, 1)})
-          if (q.x >= 0 && q.y >= 0 && q.x < d.cols && q.y < d.rows && !seen.at<uint8_t>(q) &&
-              std::abs(in.at<float>(q) - in.at<float>(p)) <= o.max_diff_px)
-            seen.at<uint8_t>(q) = 1, todo.push_back(q);
-      }
-      if (long(region.size()) < o.min_area_px)
-        for (const auto& p : region) d.at<float>(p) = kNan;
-    }
-  return d;
-}
-
 TEST(Blob, SameRegionsAsAFloodFill) {
   cv::RNG rng(3);
   for (int trial = 0; trial < 20; ++trial) {
@@ -72,7 +48,7 @@ TEST(Blob, SameRegionsAsAFloodFill) {
     BlobOptions o;
     o.min_area_px = 1 + trial * 3;
     o.max_diff_px = trial % 2 ? 1.0 : 0.5;
-    const cv::Mat want = blobs_by_flood_fill(d.clone(), o);
+    const cv::Mat want = test::blobs_by_flood_fill(d, o);
     remove_blobs(d, o);
     for (int y = 0; y < d.rows; ++y)
       for (int x = 0; x < d.cols; ++x)
