@@ -16,11 +16,17 @@ void run_with_threads(int threads, const std::function<void()>& fn) {
 }
 
 void parallel_for_each_index(size_t n, const std::function<void(size_t)>& fn) {
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) fn(i);
-                    },
-                    tbb::simple_partitioner());
+  // Isolated: a thread that waits for this loop runs only this loop's tasks, never
+  // an outer loop's (another frame of a batch). Without it, a frame could start on
+  // a thread that is inside another frame's nested loop and reuse that thread's
+  // per-thread scratch buffers (the thread_local ones) while they are in use.
+  tbb::this_task_arena::isolate([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        for (size_t i = r.begin(); i != r.end(); ++i) fn(i);
+                      },
+                      tbb::simple_partitioner());
+  });
 }
 
 }  // namespace noctua

@@ -14,6 +14,8 @@ namespace noctua {
 void run_with_threads(int threads, const std::function<void()>& fn);
 
 // Calls fn(i) for i in [0, n) in parallel, one task per index (frames, stripes).
+// Nested calls are isolated (see parallel.cpp), so a thread_local buffer used
+// around a nested call stays this task's until it returns.
 void parallel_for_each_index(size_t n, const std::function<void(size_t)>& fn);
 
 }  // namespace noctua

@@ -30,28 +30,27 @@ std::vector<int> parse_levels(const std::string& text, const std::string& key) {
   return out;
 }
 
-std::vector<LevelOutput> compute_disparity_levels(const cv::Mat& left, const cv::Mat& right,
-                                                  const Matcher& matcher, const MatcherInfo& info,
-                                                  const DisparityRange& range_l0,
-                                                  const InputConversion& conv,
-                                                  const PrefilterOptions& prefilter,
-                                                  const StageOptions& stage) {
+void compute_disparity_levels(const cv::Mat& left, const cv::Mat& right, const Matcher& matcher,
+                              const MatcherInfo& info, const DisparityRange& range_l0,
+                              const InputConversion& conv, const PrefilterOptions& prefilter,
+                              const StageOptions& stage, std::vector<LevelOutput>& out) {
   cv::Mat l = left, r = right;
   if (!info.accepts_16bit) l = to_8bit(l, conv), r = to_8bit(r, conv);
-  std::vector<LevelOutput> out;
-  for (int level : stage.levels) {
-    LevelOutput o;
-    o.level = level;
-    o.range = level_range(range_l0, level);
-    cv::Mat ll = apply_prefilters(pyramid_level(l, level), prefilter);
-    cv::Mat rl = apply_prefilters(pyramid_level(r, level), prefilter);
-    MatchResult m = matcher.match_with_confidence(ll, rl, o.range);
+  out.resize(stage.levels.size());
+  MatchResult m;
+  for (size_t i = 0; i < stage.levels.size(); ++i) {
+    LevelOutput& o = out[i];
+    o.level = stage.levels[i];
+    o.range = level_range(range_l0, o.level);
+    cv::Mat ll = apply_prefilters(pyramid_level(l, o.level), prefilter);
+    cv::Mat rl = apply_prefilters(pyramid_level(r, o.level), prefilter);
+    m.disparity = o.disparity;  // the matcher writes into these when they fit
+    m.confidence = o.confidence;
+    matcher.compute(ll, rl, o.range, m, true);
     o.disparity = m.disparity;
     o.confidence = m.confidence;
-    if (stage.units_l0 && level > 0) o.disparity *= level_scale(level);  // NaN stays NaN
-    out.push_back(std::move(o));
+    if (stage.units_l0 && o.level > 0) o.disparity *= level_scale(o.level);  // NaN stays NaN
   }
-  return out;
 }
 
 }  // namespace noctua::stereo

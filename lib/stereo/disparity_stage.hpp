@@ -31,12 +31,13 @@ struct LevelOutput {
 
 // `left`, `right`: one channel, CV_8U or CV_16U, same size. 16-bit input is mapped
 // to 8 bits with `conv` only when the matcher does not accept 16-bit data.
-std::vector<LevelOutput> compute_disparity_levels(const cv::Mat& left, const cv::Mat& right,
-                                                  const Matcher& matcher, const MatcherInfo& info,
-                                                  const DisparityRange& range_l0,
-                                                  const InputConversion& conv,
-                                                  const PrefilterOptions& prefilter,
-                                                  const StageOptions& stage);
+// `out` gets one entry per stage level; its maps are reused when their size and
+// type fit (a caller that keeps `out` across frames saves the page faults of new
+// image-sized buffers every frame), so views of the previous call's maps change.
+void compute_disparity_levels(const cv::Mat& left, const cv::Mat& right, const Matcher& matcher,
+                              const MatcherInfo& info, const DisparityRange& range_l0,
+                              const InputConversion& conv, const PrefilterOptions& prefilter,
+                              const StageOptions& stage, std::vector<LevelOutput>& out);
 
 // Level-L search range for an L0 range (see above).
 DisparityRange level_range(const DisparityRange& l0, int level);

@@ -336,6 +336,16 @@ void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, const Dispar
 
   const auto context = contexts_.acquire();
   Context& c = *context;
+  // The pooled context must not keep the caller's images and output alive after
+  // the call, also when a stripe throws (destroyed before the lease returns it).
+  struct ReleaseInputs {
+    Context& c;
+    ~ReleaseInputs() {
+      c.left.release();
+      c.right.release();
+      c.out = nullptr;
+    }
+  } release_inputs{c};
   c.k = &sgm::select_kernels(o_.force_scalar);
   c.left = left;
   c.right = right;
@@ -378,10 +388,6 @@ void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, const Dispar
   // the budget whatever the thread count.
   for (int s0 = 0; s0 < plan.stripes; s0 += plan.concurrent)
     parallel_for_each_index(std::min(plan.concurrent, plan.stripes - s0), [&](size_t i) { stripe(s0 + int(i)); });
-  // The pooled context must not keep the caller's images alive.
-  c.left.release();
-  c.right.release();
-  c.out = nullptr;
 }
 
 }  // namespace

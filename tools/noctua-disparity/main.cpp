@@ -176,9 +176,11 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const stereo::Matc
   if (o.get_string("range_source") == "manifest" && f.max_disparity) range.max = *f.max_disparity;
   stereo::StageOptions stage{job.levels, o.get_string("disparity_units") == "l0"};
   auto t1 = clock::now();
-  auto results = stereo::compute_disparity_levels(gl, gr, matcher, info, range, conv,
-                                                  load_options<stereo::PrefilterOptions>(o, stereo::kPrefilterPrefix),
-                                                  stage);
+  // Per worker thread and reused frame after frame (see compute_disparity_levels).
+  thread_local std::vector<stereo::LevelOutput> results;
+  stereo::compute_disparity_levels(gl, gr, matcher, info, range, conv,
+                                   load_options<stereo::PrefilterOptions>(o, stereo::kPrefilterPrefix), stage,
+                                   results);
   auto t2 = clock::now();
 
   // Images first, sidecars after, the primary sidecar last: it marks the frame complete.
