@@ -7,6 +7,8 @@ add_library(noctua_io STATIC
   netpbm.cpp
   point_cloud.cpp
   pose_json.cpp
+  tum_poses.cpp
+  kit_ins.cpp
   png_check.cpp
   sidecar.cpp)
 target_link_libraries(noctua_io PUBLIC noctua_core ${NOCTUA_OPENCV_LIBS} PRIVATE PkgConfig::OIIO ZLIB::ZLIB)

@@ -23,19 +23,12 @@ Rigid pose_from_json(const nlohmann::json& j, const std::string& source, const s
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (std::abs(n - 1) > 1e-6)
     throw_usage("", source, key + ".rotation_xyzw", j["rotation_xyzw"].dump(), "must be a unit quaternion");
-  const double x = q[0], y = q[1], z = q[2], w = q[3];
-  Rigid p;
-  p.R = cv::Matx33d(1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-                    2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                    2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y));
-  p.t = cv::Vec3d(t[0], t[1], t[2]);
-  return p;
+  return rigid_from_quaternion(q[0], q[1], q[2], q[3], cv::Vec3d(t[0], t[1], t[2]));
 }
 
-nlohmann::json pose_to_json(const Rigid& p) {
-  const cv::Matx33d& R = p.R;
+std::array<double, 4> quaternion_xyzw(const cv::Matx33d& R) {
   // Shepperd's method: the largest of w, x, y, z first, for accuracy.
-  double q[4];  // x, y, z, w
+  std::array<double, 4> q;  // x, y, z, w
   const double tr = R(0, 0) + R(1, 1) + R(2, 2);
   if (tr > 0) {
     const double s = std::sqrt(tr + 1) * 2;
@@ -51,6 +44,20 @@ nlohmann::json pose_to_json(const Rigid& p) {
     q[3] = (R(1, 0) - R(0, 1)) / s, q[0] = (R(0, 2) + R(2, 0)) / s, q[1] = (R(1, 2) + R(2, 1)) / s, q[2] = s / 4;
   }
   if (q[3] < 0) for (double& c : q) c = -c;
+  return q;
+}
+
+Rigid rigid_from_quaternion(double x, double y, double z, double w, const cv::Vec3d& t) {
+  Rigid p;
+  p.R = cv::Matx33d(1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+                    2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                    2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y));
+  p.t = t;
+  return p;
+}
+
+nlohmann::json pose_to_json(const Rigid& p) {
+  const auto q = quaternion_xyzw(p.R);
   return {{"translation", {p.t[0], p.t[1], p.t[2]}}, {"rotation_xyzw", {q[0], q[1], q[2], q[3]}}};
 }
 
