@@ -11,22 +11,34 @@
 namespace noctua::grid {
 
 cv::Mat project_max_probability(const GridGeometry& g, const std::vector<float>& log_odds, double z_min,
-                                double z_max) {
-  // Layers whose centre lies in the band.
-  const int k0 = std::max(0, int(std::ceil((z_min - g.min_corner[2]) / g.resolution - 0.5)));
-  const int k1 = std::min(g.nz - 1, int(std::floor((z_max - g.min_corner[2]) / g.resolution - 0.5)));
-  if (k1 < k0) {
+                                double z_max, const GroundPlane& ground) {
+  // Per column the layers whose centre lies in its band (empty when k1 < k0).
+  std::vector<int> k0(size_t(g.nx) * g.ny), k1(k0.size());
+  int lo = g.nz, hi = -1;
+  for (int iy = 0; iy < g.ny; ++iy)
+    for (int ix = 0; ix < g.nx; ++ix) {
+      const cv::Vec3d c = g.centre(ix, iy, 0);
+      const double base = ground.at(c[0], c[1]) - g.min_corner[2];
+      const size_t i = size_t(iy) * g.nx + ix;
+      k0[i] = std::max(0, int(std::ceil((base + z_min) / g.resolution - 0.5)));
+      k1[i] = std::min(g.nz - 1, int(std::floor((base + z_max) / g.resolution - 0.5)));
+      if (k0[i] <= k1[i]) lo = std::min(lo, k0[i]), hi = std::max(hi, k1[i]);
+    }
+  if (hi < lo) {
     std::ostringstream v;
     v << z_min << ".." << z_max;
     throw_usage("projection", "", "projection.z_min", v.str(), "the band holds no voxel centre of the map box");
   }
   cv::Mat out(g.ny, g.nx, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
-  for (int iz = k0; iz <= k1; ++iz)
+  // Layer by layer (whole xy layers are contiguous), each column inside its band.
+  for (int iz = lo; iz <= hi; ++iz)
     for (int iy = 0; iy < g.ny; ++iy) {
       float* row = out.ptr<float>(g.ny - 1 - iy);
       const float* L = log_odds.data() + g.index(0, iy, iz);
+      const int* a = k0.data() + size_t(iy) * g.nx;
+      const int* b = k1.data() + size_t(iy) * g.nx;
       for (int ix = 0; ix < g.nx; ++ix) {
-        if (std::isnan(L[ix])) continue;
+        if (iz < a[ix] || iz > b[ix] || std::isnan(L[ix])) continue;
         // max over log-odds = max over probabilities (monotone); NaN compares false.
         if (!(row[ix] >= L[ix])) row[ix] = L[ix];
       }

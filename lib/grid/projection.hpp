@@ -13,12 +13,22 @@
 
 namespace noctua::grid {
 
+// The ground a height band is measured from: the plane z = z0 + slope_x x +
+// slope_y y (map frame). The default is flat ground at z = 0, i.e. a band in map z.
+// A fixed band in map z turns a road's grade into obstacles (1 % over 40 m is
+// 0.4 m); a plane follows it (and the poses of a vehicle give it).
+struct GroundPlane {
+  double z0 = 0, slope_x = 0, slope_y = 0;
+  double at(double x, double y) const { return z0 + slope_x * x + slope_y * y; }
+};
+
 // Per column (x, y): the largest occupancy probability of its voxels whose centre
-// z lies in [z_min, z_max] (map frame) and that were observed; NaN when none was.
-// CV_32FC1, ny rows x nx columns in the orientation above. Throws a usage Error
-// when the band holds no voxel centre.
+// z lies in [ground(x, y) + z_min, ground(x, y) + z_max] (ground at the column's
+// centre) and that were observed; NaN when none was. CV_32FC1, ny rows x nx
+// columns in the orientation above. Throws a usage Error when the band holds no
+// voxel centre of any column.
 cv::Mat project_max_probability(const GridGeometry& g, const std::vector<float>& log_odds, double z_min,
-                                double z_max);
+                                double z_max, const GroundPlane& ground = {});
 
 // map_server's trinary image (map_saver's values): 0 (black) where p >
 // occupied_thresh, 254 (white) where p < free_thresh, 205 (grey) otherwise and

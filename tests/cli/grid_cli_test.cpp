@@ -9,6 +9,8 @@
 #include "cli_helpers.hpp"
 #include "io/image_io.hpp"
 #include "io/point_cloud.hpp"
+#include "io/pose_json.hpp"
+#include "io/tum_poses.hpp"
 
 namespace noctua::cli_test {
 namespace {
@@ -112,6 +114,40 @@ TEST(cli_test_grid, SameMapForOneAndTwoThreadsAndNoSilentOverwrite) {
   RunResult resumed = run_tool("noctua-grid", a);
   EXPECT_EQ(resumed.exit_code, 0) << resumed.describe();
   EXPECT_EQ(resumed.json()["skipped"], true);
+}
+
+// --poses: the manifest's camera poses written as TUM text give the same map,
+// matched by time stamp or by order; a frame without a pose that close fails.
+TEST(cli_test_grid, TumPosesGiveTheManifestsMap) {
+  TempDir dir;
+  const Rendered in = render(dir);
+  const json m = read_json(in.manifest);
+  const Rigid rig_from_cam = io::pose_from_json(m["rig"]["rig_from_left_camera"], in.manifest, "rig");
+  std::vector<io::StampedPose> poses;
+  for (const auto& f : m["frames"])
+    poses.push_back({f["t"].get<double>(), io::pose_from_json(f["pose"], in.manifest, "pose") * rig_from_cam, 0});
+  write_file(dir / "poses.tum", io::tum_text(poses, "test"));
+  ASSERT_EQ(run_tool("noctua-grid", grid_args(in, dir / "manifest")).exit_code, 0);
+  for (const char* match : {"time", "order"}) {
+    auto args = grid_args(in, dir / match);
+    args.insert(args.end(), {"--poses", dir / "poses.tum", "--poses_match", match});
+    RunResult r = run_tool("noctua-grid", args);
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    // TUM text rounds positions to 1 um and quaternions to 1e-9: the same voxels.
+    EXPECT_TRUE(same_bytes(dir / "manifest/costmap.png", dir / (std::string(match) + "/costmap.png"))) << match;
+  }
+  poses[1].t += 0.05;  // 50 ms off: beyond the default 5 ms tolerance
+  write_file(dir / "late.tum", io::tum_text(poses, "test"));
+  auto args = grid_args(in, dir / "late");
+  args.insert(args.end(), {"--poses", dir / "late.tum"});
+  RunResult late = run_tool("noctua-grid", args);
+  EXPECT_EQ(late.exit_code, 2);
+  expect_one_line_naming(late, {"frames[1].t", "late.tum"});
+  // ins-to-tum: a short line is one line naming the file and line.
+  write_file(dir / "ins.txt", "1268139860554795776 49.0 8.3 115.8 -4913.8 -1208.8 115.8 -0.04 2.07\n");
+  RunResult bad = run_tool("noctua-grid", {"ins-to-tum", dir / "ins.txt", "--out", dir / "ins.tum"});
+  EXPECT_EQ(bad.exit_code, 2);
+  expect_one_line_naming(bad, {"ins.txt", "line 1", "10 numbers"});
 }
 
 TEST(cli_test_grid, BadInputIsOneLine) {

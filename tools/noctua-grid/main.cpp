@@ -19,6 +19,7 @@
 #include "io/point_cloud.hpp"
 #include "io/pose_json.hpp"
 #include "io/sidecar.hpp"
+#include "poses.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -30,13 +31,18 @@ const char* kStage = "noctua-grid occupancy";
 const char* kOutputs[] = {"occupancy.exr", "costmap.png", "costmap.yaml", "occupied.ply", "map.json"};
 
 void declare_occupancy(app::Tool& tool) {
-  tool.io_option("manifest", "Sequence manifest (frame ids, order, poses world_from_rig, rig.rig_from_left_camera)");
+  tool.io_option("manifest", "Sequence manifest (frame ids, order, t, poses world_from_rig, rig.rig_from_left_camera)");
+  grid_tool::declare_pose_input(tool);
   tool.io_option("input", "Directory of disparities <id><input_suffix> with sidecars (noctua-disparity/-filter --out)");
   tool.io_option("out", "Output directory (occupancy.exr, costmap.png + .yaml, occupied.ply, map.json)");
   auto opt = [&](OptionSpec s) { tool.options().declare(std::move(s)); };
   opt({"input_suffix", OptionType::kString, ".exr", "", "File name of a frame's disparity after its id"});
-  opt({"projection.z_min", OptionType::kDouble, 0.2, "m", "Lower end of the height band of the 2D projection (map z)"});
-  opt({"projection.z_max", OptionType::kDouble, 2.0, "m", "Upper end of the height band of the 2D projection"});
+  opt({"projection.z_min", OptionType::kDouble, 0.2, "m", "Lower end of the height band of the 2D projection, above the ground plane"});
+  opt({"projection.z_max", OptionType::kDouble, 2.0, "m", "Upper end of the height band of the 2D projection, above the ground plane"});
+  // The band's ground: z = ground_z_m + ground_slope_x x + ground_slope_y y (default: flat at map z = 0).
+  opt({"projection.ground_z_m", OptionType::kDouble, 0.0, "m", "Ground plane of the band: height at x = y = 0 (map z)"});
+  opt({"projection.ground_slope_x", OptionType::kDouble, 0.0, "", "Ground plane of the band: dz/dx", -1.0, 1.0});
+  opt({"projection.ground_slope_y", OptionType::kDouble, 0.0, "", "Ground plane of the band: dz/dy", -1.0, 1.0});
   opt({"cloud_encoding", OptionType::kString, "binary", "", "occupied.ply encoding", std::nullopt, std::nullopt, {"ascii", "binary"}});
   declare_options(tool.options(), "occupancy.", grid::OccupancyOptions{});
   tool.validator([](const OptionSet& o) {
@@ -67,17 +73,12 @@ std::vector<FrameInput> frames_from_manifest(const OptionSet& o) {
   const std::string m = o.get_string("manifest");
   const io::Sequence seq = io::read_manifest(m);
   if (seq.frames.empty()) throw_usage(kStage, m, "frames", "[]", "no frames to map");
-  if (!seq.rig.is_object() || !seq.rig.contains("rig_from_left_camera"))
-    throw_usage(kStage, m, "rig.rig_from_left_camera", "missing", "poses are world_from_rig; the left camera's mount is needed");
-  const Rigid rig_from_cam = io::pose_from_json(seq.rig["rig_from_left_camera"], m, "rig.rig_from_left_camera");
+  const std::vector<Rigid> poses = grid_tool::camera_poses(o, seq, m);
   std::vector<FrameInput> out;
-  for (size_t i = 0; i < seq.frames.size(); ++i) {
-    const std::string key = "frames[" + std::to_string(i) + "].pose";
-    if (seq.frames[i].pose.is_null()) throw_usage(kStage, m, key, "missing", "every frame of a map needs a pose");
+  for (size_t i = 0; i < seq.frames.size(); ++i)
     out.push_back({seq.frames[i].id,
                    (fs::path(o.get_string("input")) / (seq.frames[i].id + o.get_string("input_suffix"))).string(),
-                   io::pose_from_json(seq.frames[i].pose, m, key) * rig_from_cam});
-  }
+                   poses[i]});
   return out;
 }
 
@@ -130,6 +131,7 @@ int run_occupancy(int argc, char** argv) {
   grid::OccupancyMap map(opt);
   json per_frame = json::array();
   std::vector<std::string> inputs{o.get_string("manifest")};
+  if (!o.get_string("poses").empty()) inputs.push_back(o.get_string("poses"));
   double insert_ms = 0;
   for (const FrameInput& f : frames) {
     const auto [disp, cam] = read_frame(f);
@@ -147,7 +149,9 @@ int run_occupancy(int argc, char** argv) {
   }
   const auto& g = map.geometry();
   const double zb0 = o.get_double("projection.z_min"), zb1 = o.get_double("projection.z_max");
-  const cv::Mat prob = grid::project_max_probability(g, map.log_odds(), zb0, zb1);
+  const grid::GroundPlane ground{o.get_double("projection.ground_z_m"), o.get_double("projection.ground_slope_x"),
+                                 o.get_double("projection.ground_slope_y")};
+  const cv::Mat prob = grid::project_max_probability(g, map.log_odds(), zb0, zb1, ground);
   const cv::Mat cost = grid::costmap_image(prob, opt.occupied_thresh, opt.free_thresh);
   std::vector<cv::Point3f> centres;
   std::vector<float> p_occ;
@@ -161,7 +165,8 @@ int run_occupancy(int argc, char** argv) {
                          {"origin", {g.min_corner[0], g.min_corner[1], g.min_corner[2]}},
                          {"voxels", {g.nx, g.ny, g.nz}},
                          {"image_orientation", "column i: x = origin.x + (i + 0.5) res; row j: y = y_max - (j + 0.5) res"},
-                         {"band_m", {zb0, zb1}}};
+                         {"band_m", {zb0, zb1}},
+                         {"band_ground", {{"z0_m", ground.z0}, {"slope_x", ground.slope_x}, {"slope_y", ground.slope_y}}}};
   io::write_image(path("occupancy.exr"), prob);
   io::write_sidecar(path("occupancy.exr"), {{"kind", "occupancy_probability"}, {"grid", frame_block},
                                             {"encoding", {{"type", "float"}, {"units", "probability"}, {"invalid", "nan"}}},
@@ -190,15 +195,17 @@ int run_occupancy(int argc, char** argv) {
 int run(int argc, char** argv) {
   const std::string sub = argc > 1 ? argv[1] : "";
   if (sub == "occupancy") return run_occupancy(argc - 1, argv + 1);
+  if (sub == "ins-to-tum") return grid_tool::run_ins_to_tum(argc - 1, argv + 1);
   if (sub == "--version") return run_occupancy(argc, argv);
   if (sub.empty() || sub == "--help" || sub == "-h") {
     std::cout << "noctua-grid: maps from disparity sequences with poses\n\n"
                  "Usage: noctua-grid SUBCOMMAND [OPTIONS]\n\n"
                  "Subcommands:\n"
-                 "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n";
+                 "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n"
+                 "  ins-to-tum  KITTI/Karlsruhe INS text to TUM poses of the left camera (for occupancy --poses)\n";
     return sub.empty() ? 2 : 0;
   }
-  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy");
+  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy, ins-to-tum");
 }
 
 }  // namespace

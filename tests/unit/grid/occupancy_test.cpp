@@ -174,6 +174,24 @@ TEST(Projection, CostmapConventionAndOrientation) {
   EXPECT_THROW(grid::project_max_probability(g, L, 2, 3), Error);
 }
 
+// A band above a sloped ground plane: the same voxel height counts where the
+// ground is low and is ground (below the band) where it is high.
+TEST(Projection, BandFollowsTheGroundPlane) {
+  grid::GridGeometry g = grid::GridGeometry::from_extent({0, 0, 0}, {4, 1, 2}, 0.1);
+  std::vector<float> L(g.size(), std::numeric_limits<float>::quiet_NaN());
+  for (int ix = 0; ix < g.nx; ++ix) L[g.index(ix, 0, 3)] = 2.f;  // z = 0.35 everywhere
+  const grid::GroundPlane plane{0.0, 0.1, 0.0};                 // z = 0.1 x: 0 at x = 0, 0.4 at x = 4
+  const cv::Mat flat = grid::project_max_probability(g, L, 0.2, 2.0);
+  const cv::Mat sloped = grid::project_max_probability(g, L, 0.2, 2.0, plane);
+  const int row = g.ny - 1;  // iy = 0
+  EXPECT_NEAR(flat.at<float>(row, 5), grid::probability(2), 1e-6);   // x = 0.55
+  EXPECT_NEAR(flat.at<float>(row, 35), grid::probability(2), 1e-6);  // x = 3.55
+  EXPECT_NEAR(sloped.at<float>(row, 5), grid::probability(2), 1e-6);  // 0.35 - 0.055 above ground
+  EXPECT_TRUE(std::isnan(sloped.at<float>(row, 35)));                // 0.35 - 0.355: at the ground
+  // The band is clipped per column: above a high enough plane nothing is in the box.
+  EXPECT_THROW(grid::project_max_probability(g, L, 0.2, 2.0, {5.0, 0, 0}), Error);
+}
+
 }  // namespace
 
 namespace {
