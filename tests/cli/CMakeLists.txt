@@ -29,3 +29,8 @@ noctua_add_test(calibrate_online_synth_cli_test SOURCES cli_helpers.cpp calibrat
                 LIBS noctua_io noctua_calib LABELS slow)
 add_dependencies(calibrate_online_synth_cli_test noctua-synth noctua-calibrate)
 target_compile_definitions(calibrate_online_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# Issue 7's lwir-road must-show: synth, disparity, filter, grid, scored on the scene's
+# class grid (renders 8 frames and runs four tools: minutes on the shared machine): slow.
+noctua_add_test(grid_synth_cli_test SOURCES cli_helpers.cpp grid_synth_cli_test.cpp LIBS noctua_io LABELS slow)
+add_dependencies(grid_synth_cli_test noctua-synth noctua-disparity noctua-filter noctua-grid)
+target_compile_definitions(grid_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
