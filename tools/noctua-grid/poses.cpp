@@ -68,12 +68,13 @@ int run_ins_to_tum(int argc, char** argv) {
     std::vector<std::string> v;
     for (const char* k : {"ins", "out"})
       if (o.get_string(k).empty()) v.push_back(std::string(k) + " = \"\": required (--" + k + ")");
+    if (o.get_string("shard") != "0/1") v.push_back("shard = " + o.get_string("shard") + ": one file holds every pose");
     return v;
   });
   tool.epilog(
       "\nExample (KIT drive_0023: the yaw column breaks at frame 97, so heading from the motion):\n"
       "  noctua-grid ins-to-tum $NOCTUA_DATA/sequences/kit-2010_03_09_drive_0023/2010_03_09_drive_0023_Images/insdata.txt \\\n"
-      "      --out run/poses.tum --ins.attitude travel --ins.mount_z_m 1.65\n");
+      "      --out run/poses.tum --ins.attitude travel --ins.mount_z_m 1.58 --ins.mount_pitch_deg 5.2\n");
   if (auto code = tool.parse(argc, argv)) return *code;
   const OptionSet& o = tool.options();
   const auto t0 = clock::now();
