@@ -16,22 +16,27 @@ namespace {
 unsigned sides(const float* line, const uint8_t* large, int n, size_t stride, size_t mstride, int i,
                const StreamerOptions& o, int reach) {
   const float d = line[size_t(i) * stride];
+  // The step a pixel at distance k must exceed to lie in front of / behind p.
+  auto margin = [&](int k) { return static_cast<float>(o.min_step_px + o.slope_px * k); };
   unsigned s = 0;
   for (int k = 1; k <= reach; ++k) {
-    const float margin = static_cast<float>(o.min_step_px + o.slope_px * k);
     for (int side = 0; side < 2; ++side) {
       const int j = side == 0 ? i - k : i + k;
       if (j < 0 || j >= n) continue;
       const float e = line[size_t(j) * stride];  // NaN: neither comparison holds
-      // In front: j and the support_px - 1 pixels beyond it (away from p), so
-      // that a lone speckle is no foreground.
-      bool front = e > d + margin && (!large || large[size_t(j) * mstride]);
+      // In front: j and the support_px - 1 pixels beyond it (away from p), each
+      // by the margin at its own distance. With one fixed margin a plateau of
+      // the matcher's staircase on slanted ground (flat for about a window
+      // height, then a step of a few px) would pass as a foreground; the
+      // growing margin uses a small step up within a few pixels, while an
+      // object's larger step stays ahead of it.
+      bool front = e > d + margin(k) && (!large || large[size_t(j) * mstride]);
       for (int m = 1; front && m < o.support_px; ++m) {
         const int jj = side == 0 ? j - m : j + m;
-        front = jj >= 0 && jj < n && line[size_t(jj) * stride] > d + margin;
+        front = jj >= 0 && jj < n && line[size_t(jj) * stride] > d + margin(k + m);
       }
       s |= (front ? 1u : 0u) << side;
-      s |= (e < d - margin ? 4u : 0u) << side;
+      s |= (e < d - margin(k) ? 4u : 0u) << side;
     }
   }
   return s;

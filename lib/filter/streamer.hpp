@@ -18,8 +18,15 @@
 // keeps surfaces whose disparity changes by less than slope_px per pixel (the
 // ground: about baseline / camera height per row, 0.47 for lwir-road) out of
 // reach of the rule however long the reach. With support_px = s > 1, a
-// neighbour is in front only when it and the s - 1 pixels beyond it (away from
-// p) all are: a speckle narrower than s does not count as a foreground edge.
+// neighbour j at distance k is in front only when it and the s - 1 pixels
+// beyond it (away from p, at distances k + 1 ... k + s - 1) all are, each by
+// the margin at its own distance: a speckle narrower than s does not count as a
+// foreground edge, and neither does a plateau of the staircase that window
+// matchers leave on slanted ground (sad5 11x7 at L1 on lwir-road: flat for
+// about a window height, then 4-7 px up), whose step the growing margin uses
+// up within a few pixels, while an object's silhouette (8-16 px at L1 there)
+// stays ahead. support_px 6 is the setting for the lwir-jpl preset's own L1
+// maps; at L0, whose near sides are fragmented, it spares too much (keep 1).
 // With min_region_px = r > 1, a neighbour is in front only when it also belongs
 // to a region of at least r pixels (4-connected, neighbours within
 // region_diff_px; blob's regions on the input): the near side of a step must be
@@ -62,8 +69,9 @@ struct StreamerOptions {
                                 .in("px/px").min(0));
     v("reach_x", reach_x, Meta("Pixels searched on each side along rows (~ window footprint)").in("px").range(0, 64));
     v("reach_y", reach_y, Meta("Pixels searched on each side along columns").in("px").range(0, 64));
-    v("support_px", support_px, Meta("A neighbour is in front only with this many consecutive pixels in front "
-                                     "(counted away from the pixel; spares the surroundings of speckles)").in("px").range(1, 64));
+    v("support_px", support_px, Meta("A neighbour is in front only with this many consecutive pixels in front, each "
+                                     "by the margin at its distance (spares speckles' surroundings and the ground's "
+                                     "staircase; 6 for lwir-jpl's L1)").in("px").range(1, 64));
     v("min_region_px", min_region_px, Meta("A neighbour is in front only when its region (4-connected, steps up to "
                                            "region_diff_px) has this many pixels: speckles are no foreground")
                                           .in("px").range(1, 1 << 30));

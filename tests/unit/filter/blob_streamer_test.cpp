@@ -85,9 +85,8 @@ TEST(Streamer, KeepsPlanesAndGentleSlopes) {
   cv::Mat d(30, 30, CV_32FC1);
   for (int y = 0; y < 30; ++y)
     for (int x = 0; x < 30; ++x) d.at<float>(y, x) = 5.f + 0.4f * y;  // a ground plane, 0.4 px per row
-  const cv::Mat before = d.clone();
   remove_streamers(d, {});
-  EXPECT_EQ(cv::norm(d, before, cv::NORM_INF), 0.0);
+  EXPECT_EQ(count_valid(d), int(d.total()));  // cv::norm would skip the NaNs of removed pixels
 }
 
 TEST(Streamer, DecisionsDoNotDependOnScanOrder) {
@@ -128,14 +127,37 @@ TEST(Streamer, FarSideRemovesPixelsSnappedToTheBackgroundNextToAnEdge) {
 TEST(Streamer, SlopeAllowanceSparesTheGroundAtAnyReach) {
   cv::Mat d(40, 10, CV_32FC1);
   for (int y = 0; y < 40; ++y) d.row(y).setTo(2.f + 0.49f * y);  // just under slope_px per row
-  const cv::Mat before = d.clone();
   StreamerOptions o;
   o.min_step_px = 0, o.reach_y = 30;
   remove_streamers(d, o);
-  EXPECT_EQ(cv::norm(d, before, cv::NORM_INF), 0.0);
+  EXPECT_EQ(count_valid(d), int(d.total()));
   o.slope_px = 0.4;  // a steeper surface than the allowance is cut
   remove_streamers(d, o);
   EXPECT_GT(cv::norm(d != d), 0.0);
+}
+
+TEST(Streamer, SupportAtGrowingMarginsSparesTheGroundsStaircaseNotAnObject) {
+  // A window matcher's ground along a column: plateaus of 8 rows, each 4 px
+  // nearer than the one above (0.5 px per row on average).
+  cv::Mat stairs(48, 5, CV_32FC1);
+  for (int y = 0; y < 48; ++y) stairs.row(y).setTo(5.f + 4.f * float(y / 8));
+  StreamerOptions o;  // reach 8 x 6
+  cv::Mat plain = stairs.clone();
+  remove_streamers(plain, o);
+  EXPECT_TRUE(std::isnan(plain.at<float>(7, 2)));  // one pixel in front at 4 > 2 + 0.5: the plateau's bottom goes
+  o.support_px = 6;
+  cv::Mat supported = stairs.clone();
+  remove_streamers(supported, o);
+  // The run below row 7 (rows 8-13 at distances 1-6) would need 2 + 0.5 x 6 = 5 px at its end.
+  EXPECT_EQ(count_valid(supported), int(stairs.total()));
+  // An object's top: 30 from row 6 down, two rows above it snapped to the background 12.
+  cv::Mat c = constant(24, 3, kNan);
+  c(cv::Rect(0, 6, 3, 18)).setTo(30.f);
+  c.row(4).setTo(12.f), c.row(5).setTo(12.f);
+  o.reach_x = 0, o.reach_y = 3;
+  remove_streamers(c, o);
+  EXPECT_TRUE(std::isnan(c.at<float>(4, 1)) && std::isnan(c.at<float>(5, 1)));
+  EXPECT_FLOAT_EQ(c.at<float>(6, 1), 30.f);
 }
 
 TEST(Streamer, SpecklesInFrontRemoveNothingWithARegionMinimum) {
