@@ -10,8 +10,8 @@ noctua_add_test(rig_cli_test SOURCES cli_helpers.cpp rig_cli_test.cpp LIBS noctu
 add_dependencies(rig_cli_test noctua-rig)
 target_compile_definitions(rig_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # The filters on a rendered noctua-synth scene (lwir-road), scored on its ground truth.
-# Each test renders the scene again (~10 s each on a loaded machine): slow.
-noctua_add_test(filter_synth_cli_test SOURCES cli_helpers.cpp filter_synth_cli_test.cpp LIBS noctua_io LABELS slow)
+# Each suite renders the scene (2 frames, and 8 for the preset's own level; ~10-35 s on a loaded machine): slow.
+noctua_add_test(filter_synth_cli_test SOURCES cli_helpers.cpp filter_synth_cli_test.cpp LIBS noctua_io noctua_eval LABELS slow)
 add_dependencies(filter_synth_cli_test noctua-synth noctua-disparity noctua-filter noctua-evaluate)
 target_compile_definitions(filter_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # noctua-grid has its own executable: it needs only noctua-synth and itself.

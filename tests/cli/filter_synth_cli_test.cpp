@@ -6,14 +6,18 @@
 //    pedestrian) within 3 px of a ground-truth depth edge and placed behind the
 //    true surface by more than 2 px (noctua-evaluate's bad threshold), the share
 //    it removes; and the share of correct estimates (|err| <= 1 px) it keeps,
-//    both on those object-edge pixels (asserted) and over the whole image
-//    (printed: the far-side rule also takes correct background next to edges,
-//    78 %). With a region minimum for the near side (min_region_px) the
-//    whole-image figure is asserted (>= 95 %) and the removal share printed
-//    (about half: the 80 % and the whole-image 95 % are not met
-//    together by any setting tried; see the README).
+//    both on those object-edge pixels and over the whole image.
+//    On the preset's own output (level 1, 8 frames; scored at L1 on ground
+//    truth reduced as noctua-evaluate does, an L1 pixel being an object's when
+//    its 2 x 2 block of L0 pixels holds one) with support_px 6, the issue's
+//    must-show is asserted: >= 80 % removed, >= 95 % of all correct pixels kept.
+//    At L0 (--levels 0, 2 frames) the defaults' object-edge figures are
+//    asserted and the whole-image keep printed (78 %: the raw L0 map's near
+//    speckles take their surroundings); with a region minimum for the near side
+//    (min_region_px) the whole-image figure is asserted and the removal share
+//    printed (about half; see the README).
 //  - multires (mask and preserve, max_diff_px 1.5): the same on the container
-//    wall (all its pixels).
+//    wall (all its pixels), at L0.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +25,7 @@
 #include <cstdio>
 
 #include "cli_helpers.hpp"
+#include "eval/gt_level.hpp"
 #include "io/disparity_codec.hpp"
 #include "io/image_io.hpp"
 
@@ -50,27 +55,46 @@ cv::Mat near_depth_edges(const cv::Mat& gt, int reach) {
   return near;
 }
 
-// raw: the chain's input; filtered: its output; region: surface ids scored
-// (edge_reach > 0: only pixels that close to a depth edge).
+// Pixels of level `level` whose 2^level x 2^level block of L0 pixels holds one
+// of the surface ids in `region`.
+cv::Mat region_at_level(const cv::Mat& ids, const std::vector<int>& region, int level) {
+  const int b = 1 << level;
+  cv::Mat out = cv::Mat::zeros(ids.rows / b, ids.cols / b, CV_8UC1);
+  for (int y = 0; y < out.rows * b; ++y)
+    for (int x = 0; x < out.cols * b; ++x) {
+      const int k = ids.depth() == CV_8U ? ids.at<uint8_t>(y, x) : ids.at<uint16_t>(y, x);
+      if (std::find(region.begin(), region.end(), k) != region.end()) out.at<uint8_t>(y / b, x / b) = 255;
+    }
+  return out;
+}
+
+// raw: the chain's input; filtered: its output, both of pyramid level `level`
+// (scored on the L0 ground truth reduced to it, strict); region: surface ids
+// scored (edge_reach > 0: only pixels that close to a depth edge, in pixels of
+// that level).
 void score(const std::string& raw, const std::string& filtered, const std::string& gt_path, const std::string& ids,
-           const std::vector<int>& region, int edge_reach, Share& s) {
-  const cv::Mat d0 = io::read_disparity(raw), d1 = io::read_disparity(filtered), gt = io::read_disparity(gt_path);
-  const cv::Mat id = io::read_image(ids);
+           const std::vector<int>& region, int edge_reach, int level, Share& s) {
+  const cv::Mat d0 = io::read_disparity(raw), d1 = io::read_disparity(filtered);
+  const cv::Mat gt = eval::reduce_ground_truth(io::read_disparity(gt_path), level, "strict");
+  const cv::Mat in_region = region_at_level(io::read_image(ids), region, level);
+  ASSERT_EQ(d0.size(), gt.size()) << raw;
   const cv::Mat edges = edge_reach > 0 ? near_depth_edges(gt, edge_reach) : cv::Mat();
   for (int y = 0; y < gt.rows; ++y)
     for (int x = 0; x < gt.cols; ++x) {
-      const int k = id.depth() == CV_8U ? id.at<uint8_t>(y, x) : id.at<uint16_t>(y, x);
-      {
-        const float g = gt.at<float>(y, x), a = d0.at<float>(y, x), b = d1.at<float>(y, x);
-        if (std::isfinite(g) && std::abs(a - g) <= 1.0f) ++s.all_right, s.all_right_kept += std::isfinite(b);
-      }
-      if (std::find(region.begin(), region.end(), k) == region.end()) continue;
-      if (!edges.empty() && !edges.at<uint8_t>(y, x)) continue;
       const float g = gt.at<float>(y, x), a = d0.at<float>(y, x), b = d1.at<float>(y, x);
       if (!std::isfinite(g) || !std::isfinite(a)) continue;
+      if (std::abs(a - g) <= 1.0f) ++s.all_right, s.all_right_kept += std::isfinite(b);
+      if (!in_region.at<uint8_t>(y, x)) continue;
+      if (!edges.empty() && !edges.at<uint8_t>(y, x)) continue;
       if (a < g - 2.0f) ++s.behind, s.behind_removed += !std::isfinite(b);
       if (std::abs(a - g) <= 1.0f) ++s.right, s.right_kept += std::isfinite(b);
     }
+}
+
+void print(const std::string& name, const Share& s) {
+  std::printf("%-20s behind %6lld removed %5.1f%%   correct %7lld kept %5.1f%%   (whole image: %lld, %5.1f%%)\n",
+              name.c_str(), s.behind, s.removed_percent(), s.right, s.kept_percent(), s.all_right,
+              s.all_kept_percent());
 }
 
 class FilterOnLwirRoad : public ::testing::Test {
@@ -100,10 +124,8 @@ class FilterOnLwirRoad : public ::testing::Test {
     for (const char* id : {"000000", "000001"})
       score(*dir_ / ("disp/" + std::string(id) + ".L0.exr"), *dir_ / (name + "/" + id + ".exr"),
             *dir_ / ("synth/lwir/gt/" + std::string(id) + ".exr"), *dir_ / ("synth/lwir/gt/" + std::string(id) + ".ids.png"),
-            region, edge_reach, s);
-    std::printf("%-20s behind %6lld removed %5.1f%%   correct %7lld kept %5.1f%%   (whole image: %lld, %5.1f%%)\n",
-                name.c_str(), s.behind, s.removed_percent(), s.right, s.kept_percent(), s.all_right,
-                s.all_kept_percent());
+            region, edge_reach, 0, s);
+    print(name, s);
     return s;
   }
   static TempDir* dir_;
@@ -162,6 +184,58 @@ TEST_F(FilterOnLwirRoad, EvaluateScoresALevel1EstimateOnReducedGroundTruth) {
   const RunResult off = run_tool("noctua-evaluate", {est, gt, "--gt_reduce", "off"});
   EXPECT_EQ(off.exit_code, 2) << off.describe();
   EXPECT_NE(off.err.find("differs from ground truth"), std::string::npos) << off.err;
+}
+
+// The pipeline as the preset runs it: noctua-disparity --config lwir-jpl.json
+// alone (level 1, the manifest's disparity range), 8 frames, so that the L1
+// map's few mixed pixels (about 30 per frame) are enough to count.
+class StreamerOnThePresetsLevel : public ::testing::Test {
+ protected:
+  static constexpr int kFrames = 8;
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    const std::string root = NOCTUA_SOURCE_DIR;
+    const RunResult r = run_tool("noctua-synth", {root + "/datasets/synth/lwir-road.json", "--out", *dir_ / "synth",
+                                                  "--frames", std::to_string(kFrames), "--progress", "never"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    const RunResult d = run_tool("noctua-disparity", {"--config", root + "/configs/lwir-jpl.json", "--manifest",
+                                                      *dir_ / "synth/lwir/manifest.json", "--out", *dir_ / "disp",
+                                                      "--progress", "never"});
+    ASSERT_EQ(d.exit_code, 0) << d.describe();
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  Share run_streamer(const std::string& name, const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"--input", *dir_ / "disp", "--chain", "streamer", "--out", *dir_ / name,
+                                     "--progress", "never"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const RunResult r = run_tool("noctua-filter", args);
+    EXPECT_EQ(r.exit_code, 0) << r.describe();
+    Share s;
+    for (int i = 0; i < kFrames; ++i) {
+      char id[16];
+      std::snprintf(id, sizeof id, "%06d", i);
+      const std::string gt = *dir_ / ("synth/lwir/gt/" + std::string(id));
+      score(*dir_ / ("disp/" + std::string(id) + ".exr"), *dir_ / (name + "/" + id + ".exr"), gt + ".exr",
+            gt + ".ids.png", kObjects, 3, 1, s);
+    }
+    print(name, s);
+    return s;
+  }
+  static TempDir* dir_;
+};
+TempDir* StreamerOnThePresetsLevel::dir_ = nullptr;
+
+TEST_F(StreamerOnThePresetsLevel, RemovesPointsBehindObjectEdgesAndKeepsTheGround) {
+  // The defaults take the far side of the ground's staircase too (~88 % of all
+  // correct pixels kept); support_px 6 spares it (see streamer.hpp).
+  const Share plain = run_streamer("l1-default", {});
+  const Share s = run_streamer("l1-support6", {"--streamer.support_px", "6"});
+  ASSERT_GT(s.behind, 150);
+  EXPECT_GE(s.removed_percent(), 80.0);
+  EXPECT_GE(s.all_kept_percent(), 95.0);
+  EXPECT_GE(s.kept_percent(), 95.0);
+  EXPECT_GT(s.all_kept_percent(), plain.all_kept_percent() + 5.0);
 }
 
 }  // namespace
