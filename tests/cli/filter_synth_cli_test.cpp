@@ -230,7 +230,8 @@ TEST_F(StreamerOnThePresetsLevel, RemovesPointsBehindObjectEdgesAndKeepsTheGroun
   // The defaults take the far side of the ground's staircase too (~88 % of all
   // correct pixels kept); support_px 6 spares it (see streamer.hpp).
   const Share plain = run_streamer("l1-default", {});
-  const Share s = run_streamer("l1-support6", {"--streamer.support_px", "6"});
+  // The pipeline's filter preset (support_px 6) on the preset's own disparity.
+  const Share s = run_streamer("l1-preset", {"--config", std::string(NOCTUA_SOURCE_DIR) + "/configs/lwir-jpl-filter.json"});
   ASSERT_GT(s.behind, 150);
   EXPECT_GE(s.removed_percent(), 80.0);
   EXPECT_GE(s.all_kept_percent(), 95.0);
