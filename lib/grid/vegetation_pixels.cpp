@@ -1,0 +1,139 @@
+#include "grid/vegetation_pixels.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+
+namespace noctua::grid {
+namespace {
+
+const char* kStage = "vegetation";
+// Fixed row chunks: the split does not depend on the thread count, and each
+// chunk writes only its own rows.
+constexpr int kChunkRows = 32;
+
+std::string str(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+template <class T>
+void add_row_differences(const cv::Mat& image, int y, double sign, std::vector<double>& col) {
+  const T* p = image.ptr<T>(y);
+  // Values are integers below 2^17 for 8/16-bit input, so these sums are exact
+  // in double and adding then subtracting a row leaves no residue.
+  for (int x = 0; x + 1 < image.cols; ++x) col[x] += sign * std::abs(double(p[x + 1]) - double(p[x]));
+}
+
+template <class T>
+void texture_rows(const cv::Mat& image, double scale, int ww, int wh, int y0, int y1, cv::Mat& out) {
+  const int W = image.cols, H = image.rows, hw = ww / 2, hh = wh / 2;
+  std::vector<double> col(W, 0.0);  // per column: sum of the differences of the window's rows
+  // Rows y0 - hh - 1 .. y0 + hh - 1: the first step below adds y0 + hh and takes
+  // y0 - hh - 1 away again, leaving row y0's window.
+  for (int y = std::max(0, y0 - hh - 1); y < std::min(H, y0 + hh); ++y) add_row_differences<T>(image, y, 1, col);
+  for (int y = y0; y < y1; ++y) {
+    if (y + hh < H) add_row_differences<T>(image, y + hh, 1, col);
+    if (y - hh - 1 >= 0) add_row_differences<T>(image, y - hh - 1, -1, col);
+    const int rows = std::min(H - 1, y + hh) - std::max(0, y - hh) + 1;
+    float* o = out.ptr<float>(y);
+    double s = 0;
+    for (int x = 0; x < std::min(W, hw); ++x) s += col[x];
+    for (int x = 0; x < W; ++x) {
+      if (x + hw < W) s += col[x + hw];
+      if (x - hw - 1 >= 0) s -= col[x - hw - 1];
+      const int cols = std::min(W - 1, x + hw) - std::max(0, x - hw) + 1;
+      o[x] = float(s * scale / double(rows * cols));
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> VegetationPixelOptions::violations(const std::string& p) const {
+  std::vector<std::string> v;
+  if (window_width < 1 || window_width % 2 == 0)
+    v.push_back(p + "window_width = " + std::to_string(window_width) + ": must be odd and >= 1");
+  if (window_height < 1 || window_height % 2 == 0)
+    v.push_back(p + "window_height = " + std::to_string(window_height) + ": must be odd and >= 1");
+  if (!(std::isfinite(min_texture) && min_texture >= 0))
+    v.push_back(p + "min_texture = " + str(min_texture) + ": must be finite and >= 0");
+  if (!(min_jump > 0 && min_jump < 1)) v.push_back(p + "min_jump = " + str(min_jump) + ": must be in (0, 1)");
+  if (jump_radius_px < 1) v.push_back(p + "jump_radius_px = " + std::to_string(jump_radius_px) + ": must be >= 1");
+  if (!(std::isfinite(max_range_m) && max_range_m > 0))
+    v.push_back(p + "max_range_m = " + str(max_range_m) + ": must be finite and > 0");
+  return v;
+}
+
+void texture_measure(const cv::Mat& image, double full_scale, int ww, int wh, cv::Mat& out) {
+  if (image.channels() != 1 || (image.depth() != CV_8U && image.depth() != CV_16U && image.depth() != CV_32F))
+    throw_usage(kStage, "", "image", "type " + std::to_string(image.type()), "must be one channel 8U, 16U or 32F");
+  if (!(std::isfinite(full_scale) && full_scale > 0)) throw_usage(kStage, "", "full_scale", str(full_scale), "must be > 0");
+  if (ww < 1 || wh < 1 || ww % 2 == 0 || wh % 2 == 0)
+    throw_usage(kStage, "", "window", std::to_string(ww) + "x" + std::to_string(wh), "sides must be odd and >= 1");
+  out.create(image.size(), CV_32F);
+  const double scale = 255.0 / full_scale;
+  const int chunks = (image.rows + kChunkRows - 1) / kChunkRows;
+  parallel_for_each_index(size_t(chunks), [&](size_t c) {
+    const int y0 = int(c) * kChunkRows, y1 = std::min(image.rows, y0 + kChunkRows);
+    if (image.depth() == CV_8U) texture_rows<uint8_t>(image, scale, ww, wh, y0, y1, out);
+    else if (image.depth() == CV_16U) texture_rows<uint16_t>(image, scale, ww, wh, y0, y1, out);
+    else texture_rows<float>(image, scale, ww, wh, y0, y1, out);
+  });
+}
+
+void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::Mat& disparity,
+                             const stereo::StereoGeometry& g, const VegetationPixelOptions& o, cv::Mat& texture,
+                             cv::Mat& labels) {
+  throw_violations(kStage, g.violations());
+  throw_violations(kStage, o.violations());
+  if (disparity.type() != CV_32FC1)
+    throw_usage(kStage, "", "disparity", "type " + std::to_string(disparity.type()), "must be CV_32FC1");
+  if (left.size() != disparity.size())
+    throw_usage(kStage, "", "left", std::to_string(left.cols) + "x" + std::to_string(left.rows),
+                "differs from the disparity's " + std::to_string(disparity.cols) + "x" +
+                    std::to_string(disparity.rows));
+  texture_measure(left, full_scale, o.window_width, o.window_height, texture);
+  labels.create(disparity.size(), CV_8U);
+  const int W = disparity.cols, H = disparity.rows, r = o.jump_radius_px;
+  const double fb = g.fx * g.baseline_m;
+  // Shifted disparity s = d + doffs: depth is f B / s, so a relative drop in s
+  // is a relative growth of depth. NaN (and s <= 0) compare false below.
+  auto shifted = [&](int y, int x) { return double(disparity.at<float>(y, x)) + g.doffs; };
+  const int chunks = (H + kChunkRows - 1) / kChunkRows;
+  parallel_for_each_index(size_t(chunks), [&](size_t c) {
+    const int y0 = int(c) * kChunkRows, y1 = std::min(H, y0 + kChunkRows);
+    for (int y = y0; y < y1; ++y) {
+      const float* t = texture.ptr<float>(y);
+      uint8_t* l = labels.ptr<uint8_t>(y);
+      for (int x = 0; x < W; ++x) {
+        const double s = shifted(y, x);
+        if (!(s > 0) || !(fb / s <= o.max_range_m)) {
+          l[x] = uint8_t(PixelLabel::none);
+          continue;
+        }
+        if (!(t[x] >= o.min_texture)) {
+          l[x] = uint8_t(PixelLabel::point);
+          continue;
+        }
+        const double limit = s * (1 - o.min_jump);  // q is beyond the jump when s_q <= limit
+        bool jump = false;
+        for (int v = std::max(0, y - r); v <= std::min(H - 1, y + r) && !jump; ++v)
+          for (int u = std::max(0, x - r); u <= std::min(W - 1, x + r); ++u) {
+            const double sq = shifted(v, u);
+            if (sq > 0 && sq <= limit) {
+              jump = true;
+              break;
+            }
+          }
+        l[x] = uint8_t(jump ? PixelLabel::discontinuity : PixelLabel::textured);
+      }
+    }
+  });
+}
+
+}  // namespace noctua::grid
