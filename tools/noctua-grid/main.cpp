@@ -1,7 +1,7 @@
 // noctua-grid: maps for a planner or a gait controller from disparity sequences
 // with poses. Subcommands: `occupancy` (3D log-odds voxel map, its 2D projection,
-// a map_server costmap and a PLY of occupied voxels). The terrain map and path
-// queries of issue 7 are to come as further subcommands beside it.
+// a map_server costmap and a PLY of occupied voxels) and `query` (step height and
+// worst class along a path on a terrain map; query.cpp).
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +19,7 @@
 #include "io/point_cloud.hpp"
 #include "io/pose_json.hpp"
 #include "io/sidecar.hpp"
+#include "query.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -190,15 +191,17 @@ int run_occupancy(int argc, char** argv) {
 int run(int argc, char** argv) {
   const std::string sub = argc > 1 ? argv[1] : "";
   if (sub == "occupancy") return run_occupancy(argc - 1, argv + 1);
+  if (sub == "query") return grid_tool::run_query(argc - 1, argv + 1);
   if (sub == "--version") return run_occupancy(argc, argv);
   if (sub.empty() || sub == "--help" || sub == "-h") {
     std::cout << "noctua-grid: maps from disparity sequences with poses\n\n"
                  "Usage: noctua-grid SUBCOMMAND [OPTIONS]\n\n"
                  "Subcommands:\n"
-                 "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n";
+                 "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n"
+                 "  query       max step height and worst class along a path on a terrain map\n";
     return sub.empty() ? 2 : 0;
   }
-  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy");
+  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy, query");
 }
 
 }  // namespace
