@@ -26,19 +26,27 @@ size_t accumulate_vegetation(const cv::Mat& labels, const cv::Mat& disparity, co
   if (!(w.resolution > 0) || w.rows <= 0 || w.cols <= 0 || counts.points.size() != cv::Size(w.cols, w.rows) ||
       counts.discontinuities.size() != counts.points.size() || counts.points.type() != CV_32S)
     throw_usage(stage, "", "counts", "not reset", "call VegetationCounts::reset with a valid window first");
-  const double fb = g.fx * g.baseline_m;
+  const double fb = g.fx * g.baseline_m, inv_res = 1.0 / w.resolution;
+  // A pixel's map point is t + Z ray(u, v) with ray = R ((u - cx) / fx, (v - cy) / fy, 1),
+  // linear in u along a row: one division (Z) per pixel, and only map x, y.
+  const cv::Matx33d& R = world_from_camera.R;
+  const cv::Vec3d& t = world_from_camera.t;
+  const double dux = R(0, 0) / g.fx, duy = R(1, 0) / g.fx;
   size_t counted = 0;
   for (int v = 0; v < labels.rows; ++v) {
     const uint8_t* l = labels.ptr<uint8_t>(v);
     const float* d = disparity.ptr<float>(v);
+    const double b = (v - g.cy) / g.fy;
+    const double rx0 = R(0, 1) * b + R(0, 2) - g.cx * dux, ry0 = R(1, 1) * b + R(1, 2) - g.cx * duy;
     for (int u = 0; u < labels.cols; ++u) {
       if (l[u] == uint8_t(PixelLabel::none)) continue;
       const double z = fb / (double(d[u]) + g.doffs);
-      const cv::Vec3d p = world_from_camera * cv::Vec3d((u - g.cx) * z / g.fx, (v - g.cy) * z / g.fy, z);
-      const double cx = std::floor((p[0] - w.x0) / w.resolution), cy = std::floor((p[1] - w.y0) / w.resolution);
+      const double cx = std::floor((t[0] + z * (rx0 + u * dux) - w.x0) * inv_res);
+      const double cy = std::floor((t[1] + z * (ry0 + u * duy) - w.y0) * inv_res);
       if (!(cx >= 0 && cy >= 0 && cx < w.cols && cy < w.rows)) continue;
-      ++counts.points.at<int32_t>(int(cy), int(cx));
-      if (l[u] == uint8_t(PixelLabel::discontinuity)) ++counts.discontinuities.at<int32_t>(int(cy), int(cx));
+      const int i = int(cy), j = int(cx);
+      ++counts.points.ptr<int32_t>(i)[j];
+      if (l[u] == uint8_t(PixelLabel::discontinuity)) ++counts.discontinuities.ptr<int32_t>(i)[j];
       ++counted;
     }
   }

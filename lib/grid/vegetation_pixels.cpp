@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -63,6 +64,8 @@ std::vector<std::string> VegetationPixelOptions::violations(const std::string& p
   if (!(std::isfinite(min_texture) && min_texture >= 0))
     v.push_back(p + "min_texture = " + str(min_texture) + ": must be finite and >= 0");
   if (!(min_jump > 0 && min_jump < 1)) v.push_back(p + "min_jump = " + str(min_jump) + ": must be in (0, 1)");
+  if (!(std::isfinite(invalid_min_texture) && invalid_min_texture >= 0))
+    v.push_back(p + "invalid_min_texture = " + str(invalid_min_texture) + ": must be finite and >= 0");
   if (jump_radius_px < 1) v.push_back(p + "jump_radius_px = " + std::to_string(jump_radius_px) + ": must be >= 1");
   if (!(std::isfinite(max_range_m) && max_range_m > 0))
     v.push_back(p + "max_range_m = " + str(max_range_m) + ": must be finite and > 0");
@@ -101,17 +104,43 @@ void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::M
   labels.create(disparity.size(), CV_8U);
   const int W = disparity.cols, H = disparity.rows, r = o.jump_radius_px;
   const double fb = g.fx * g.baseline_m;
-  // Shifted disparity s = d + doffs: depth is f B / s, so a relative drop in s
-  // is a relative growth of depth. NaN (and s <= 0) compare false below.
-  auto shifted = [&](int y, int x) { return double(disparity.at<float>(y, x)) + g.doffs; };
+  const float inf = std::numeric_limits<float>::infinity();
+  // Key per pixel: the shifted disparity s = d + doffs where valid (depth is
+  // f B / s, so a relative drop in s is a relative growth of depth), -1 for a
+  // hole that counts as a jump (invalid_is_jump, textured enough), +inf for any
+  // other hole. p has a jump iff the minimum key over its neighbourhood is at
+  // most s_p (1 - min_jump): one separable minimum filter instead of a scan of
+  // every neighbour.
+  auto key = [&](int y, int x) {
+    const double s = double(disparity.at<float>(y, x)) + g.doffs;
+    if (s > 0) return float(s);  // NaN compares false
+    return o.invalid_is_jump && texture.at<float>(y, x) >= o.invalid_min_texture ? -1.0f : inf;
+  };
   const int chunks = (H + kChunkRows - 1) / kChunkRows;
   parallel_for_each_index(size_t(chunks), [&](size_t c) {
     const int y0 = int(c) * kChunkRows, y1 = std::min(H, y0 + kChunkRows);
+    const int h0 = std::max(0, y0 - r), h1 = std::min(H, y1 + r);
+    // Horizontal minima of rows h0..h1-1 (a per-thread buffer, reused across
+    // chunks and frames: no page faults per frame).
+    thread_local std::vector<float> hmin, row;
+    hmin.resize(size_t(h1 - h0) * size_t(W));
+    row.resize(size_t(W));
+    for (int y = h0; y < h1; ++y) {
+      for (int x = 0; x < W; ++x) row[size_t(x)] = key(y, x);
+      float* m = hmin.data() + size_t(y - h0) * size_t(W);
+      for (int x = 0; x < W; ++x) {
+        float v = inf;
+        for (int u = std::max(0, x - r); u <= std::min(W - 1, x + r); ++u) v = std::min(v, row[size_t(u)]);
+        m[x] = v;
+      }
+    }
     for (int y = y0; y < y1; ++y) {
       const float* t = texture.ptr<float>(y);
+      const float* d = disparity.ptr<float>(y);
       uint8_t* l = labels.ptr<uint8_t>(y);
+      const int v0 = std::max(0, y - r) - h0, v1 = std::min(H - 1, y + r) - h0;
       for (int x = 0; x < W; ++x) {
-        const double s = shifted(y, x);
+        const double s = double(d[x]) + g.doffs;
         if (!(s > 0) || !(fb / s <= o.max_range_m)) {
           l[x] = uint8_t(PixelLabel::none);
           continue;
@@ -120,17 +149,9 @@ void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::M
           l[x] = uint8_t(PixelLabel::point);
           continue;
         }
-        const double limit = s * (1 - o.min_jump);  // q is beyond the jump when s_q <= limit
-        bool jump = false;
-        for (int v = std::max(0, y - r); v <= std::min(H - 1, y + r) && !jump; ++v)
-          for (int u = std::max(0, x - r); u <= std::min(W - 1, x + r); ++u) {
-            const double sq = shifted(v, u);
-            if (sq > 0 && sq <= limit) {
-              jump = true;
-              break;
-            }
-          }
-        l[x] = uint8_t(jump ? PixelLabel::discontinuity : PixelLabel::textured);
+        float m = inf;
+        for (int v = v0; v <= v1; ++v) m = std::min(m, hmin[size_t(v) * size_t(W) + size_t(x)]);
+        l[x] = uint8_t(double(m) <= s * (1 - o.min_jump) ? PixelLabel::discontinuity : PixelLabel::textured);
       }
     }
   });

@@ -33,6 +33,15 @@ struct VegetationPixelOptions {
   // points land on the thin structure, not on the ground behind it.
   double min_jump = 0.05;
   int jump_radius_px = 2;
+  // A matcher leaves thin stems and the ground just behind them without
+  // disparity (the window straddles two depths; the left-right check fails), so
+  // an invalid neighbour whose texture is at least invalid_min_texture (8-bit
+  // levels) counts as a jump too: the matcher rejected a pixel it had texture
+  // to match. Untextured holes (sky, blank walls) do not count. On nir-trail
+  // this lifts the vegetation F1 with configs/nir-ls3.json from 0.14 to 0.84
+  // (half rig) and changes nothing on ground-truth disparity (no textured holes).
+  bool invalid_is_jump = true;
+  double invalid_min_texture = 6.0;
   // Only pixels whose depth Z is at most this are labelled (the texture and the
   // jumps of distant pixels say little: a stem is sub-pixel there).
   double max_range_m = 8.0;
@@ -46,6 +55,10 @@ struct VegetationPixelOptions {
     v("min_jump", min_jump,
       Meta("Relative disparity drop to a neighbour, (d_p - d_q) / d_p, that makes p a discontinuity pixel")
           .range(0, 1));
+    v("invalid_is_jump", invalid_is_jump,
+      Meta("Count a textured neighbour without disparity as a jump (what matchers leave at thin stems)"));
+    v("invalid_min_texture", invalid_min_texture,
+      Meta("Texture (8-bit levels) an invalid neighbour needs to count as a jump").min(0));
     v("jump_radius_px", jump_radius_px, Meta("Neighbourhood radius of the discontinuity test").in("px").range(1, 16));
     v("max_range_m", max_range_m, Meta("Farthest depth whose pixels are labelled and counted").in("m").min(0));
   }

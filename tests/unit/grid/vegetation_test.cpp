@@ -98,6 +98,22 @@ TEST(VegetationPixels, MarksTheNearSideOfJumpsAmongTexturedPixels) {
   EXPECT_EQ(at(30), PixelLabel::textured);
 }
 
+TEST(VegetationPixels, TexturedHolesCountAsJumpsUntexturedOnesDoNot) {
+  StemScene s;  // column 49 is next to the textured hole (columns 50-63)
+  VegetationPixelOptions o;
+  cv::Mat tex, labels;
+  label_vegetation_pixels(s.left, 255, s.disp, s.g, o, tex, labels);
+  EXPECT_EQ(PixelLabel(labels.at<uint8_t>(20, 49)), PixelLabel::discontinuity);
+  EXPECT_EQ(PixelLabel(labels.at<uint8_t>(20, 47)), PixelLabel::textured);  // 3 px away: beyond the radius
+  o.invalid_min_texture = 1000;  // the hole's texture (about 85 levels) is below this
+  label_vegetation_pixels(s.left, 255, s.disp, s.g, o, tex, labels);
+  EXPECT_EQ(PixelLabel(labels.at<uint8_t>(20, 49)), PixelLabel::textured);
+  o = VegetationPixelOptions{};
+  o.invalid_is_jump = false;
+  label_vegetation_pixels(s.left, 255, s.disp, s.g, o, tex, labels);
+  EXPECT_EQ(PixelLabel(labels.at<uint8_t>(20, 49)), PixelLabel::textured);
+}
+
 TEST(VegetationPixels, RejectsBadInputAndOptions) {
   StemScene s;
   cv::Mat tex, labels;
