@@ -29,3 +29,13 @@ noctua_add_test(calibrate_online_synth_cli_test SOURCES cli_helpers.cpp calibrat
                 LIBS noctua_io noctua_calib LABELS slow)
 add_dependencies(calibrate_online_synth_cli_test noctua-synth noctua-calibrate)
 target_compile_definitions(calibrate_online_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# Sparse vegetation vs solid obstacles on noctua-synth nir-trail (both rigs, 20 frames each,
+# rendered once): the vegetation steps of lib/grid scored on the ground-truth class grid. Slow.
+noctua_add_test(vegetation_synth_cli_test SOURCES cli_helpers.cpp vegetation_synth_cli_test.cpp
+                LIBS noctua_io noctua_grid LABELS slow)
+add_dependencies(vegetation_synth_cli_test noctua-synth noctua-disparity)
+target_compile_definitions(vegetation_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-grid query on a tiny terrain map directory written by the test itself.
+noctua_add_test(grid_query_cli_test SOURCES cli_helpers.cpp grid_query_cli_test.cpp LIBS noctua_io)
+add_dependencies(grid_query_cli_test noctua-grid)
+target_compile_definitions(grid_query_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
