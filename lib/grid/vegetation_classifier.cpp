@@ -17,17 +17,23 @@ bool same_window(const CellWindow& a, const CellWindow& b) {
   return a.x0 == b.x0 && a.y0 == b.y0 && a.resolution == b.resolution && a.cols == b.cols && a.rows == b.rows;
 }
 
-// (rows + 1) x (cols + 1) table of sums over [0, r) x [0, c); integer counts, so exact.
-cv::Mat summed_area(const cv::Mat& m) {
-  cv::Mat s(m.rows + 1, m.cols + 1, CV_64F, cv::Scalar(0));
-  for (int r = 0; r < m.rows; ++r) {
+// sat(r, c) = sum of counts over the obstacle cells of [0, r) x [0, c) (counts are
+// integers, so the double sums are exact up to 2^53).
+void obstacle_sat(const cv::Mat& classes, const cv::Mat& counts, cv::Mat& sat) {
+  sat.create(classes.rows + 1, classes.cols + 1, CV_64F);
+  sat.row(0).setTo(0);
+  for (int r = 0; r < classes.rows; ++r) {
+    const uint8_t* k = classes.ptr<uint8_t>(r);
+    const int32_t* n = counts.ptr<int32_t>(r);
+    const double* above = sat.ptr<double>(r);
+    double* out = sat.ptr<double>(r + 1);
     double row = 0;
-    for (int c = 0; c < m.cols; ++c) {
-      row += m.at<int32_t>(r, c);
-      s.at<double>(r + 1, c + 1) = s.at<double>(r, c + 1) + row;
+    out[0] = 0;
+    for (int c = 0; c < classes.cols; ++c) {
+      if (is_obstacle(k[c])) row += n[c];
+      out[c + 1] = above[c + 1] + row;
     }
   }
-  return s;
 }
 
 }  // namespace
@@ -50,7 +56,7 @@ std::vector<std::string> VegetationClassOptions::violations(const std::string& p
 }
 
 VegetationSummary classify_vegetation(const VegetationCounts& counts, const VegetationClassOptions& o,
-                                      TerrainLayers& layers) {
+                                      TerrainLayers& layers, VegetationScratch& scratch) {
   const char* stage = "vegetation";
   throw_violations(stage, o.violations());
   const CellWindow& w = layers.window;
@@ -59,21 +65,17 @@ VegetationSummary classify_vegetation(const VegetationCounts& counts, const Vege
     throw_usage(stage, "", "counts.window", std::to_string(counts.window.cols) + "x" + std::to_string(counts.window.rows),
                 "differs from the layers' window");
   if (layers.classes.type() != CV_8UC1 || layers.classes.size() != size || layers.elevation.type() != CV_32FC1 ||
-      layers.elevation.size() != size || counts.points.size() != size || counts.discontinuities.size() != size)
+      layers.elevation.size() != size || counts.points.size() != size || counts.discontinuities.size() != size ||
+      counts.points.type() != CV_32SC1 || counts.discontinuities.type() != CV_32SC1)
     throw_usage(stage, "", "layers", std::to_string(w.cols) + "x" + std::to_string(w.rows),
-                "classes (8U), elevation (32F) and counts must all be the window's size");
+                "classes (8U), elevation (32F) and counts (32S) must all be the window's size");
   // Decide from the input classes, then write: a relabelled cell must not change
   // what its neighbours see (and so the result does not depend on scan order).
-  const cv::Mat in = layers.classes.clone();
-  // Sums over obstacle cells of the square: a summed-area table of the masked counts.
-  cv::Mat pts(size, CV_32S, cv::Scalar(0)), dis(size, CV_32S, cv::Scalar(0));
-  for (int r = 0; r < w.rows; ++r)
-    for (int c = 0; c < w.cols; ++c)
-      if (is_obstacle(in.at<uint8_t>(r, c))) {
-        pts.at<int32_t>(r, c) = counts.points.at<int32_t>(r, c);
-        dis.at<int32_t>(r, c) = counts.discontinuities.at<int32_t>(r, c);
-      }
-  const cv::Mat sp = summed_area(pts), sd = summed_area(dis);
+  layers.classes.copyTo(scratch.input_classes);
+  const cv::Mat& in = scratch.input_classes;
+  obstacle_sat(in, counts.points, scratch.points_sat);
+  obstacle_sat(in, counts.discontinuities, scratch.disc_sat);
+  const cv::Mat &sp = scratch.points_sat, &sd = scratch.disc_sat;
   auto box = [&](const cv::Mat& s, int r, int c, int k) {
     const int r0 = std::max(0, r - k), c0 = std::max(0, c - k);
     const int r1 = std::min(w.rows, r + k + 1), c1 = std::min(w.cols, c + k + 1);

@@ -56,10 +56,18 @@ struct VegetationSummary {
   size_t vegetation_cells = 0;  // of which now sparse_vegetation
 };
 
+// Working buffers of classify_vegetation, owned by the caller and reused from
+// one map update to the next (a 26 x 12 m map at 0.05 m needs about 2 MB; fresh
+// pages cost ~10 us each on the target VM).
+struct VegetationScratch {
+  cv::Mat input_classes;        // CV_8U copy of the classes before relabelling
+  cv::Mat points_sat, disc_sat;  // CV_64F (rows + 1) x (cols + 1) summed-area tables
+};
+
 // Relabels layers.classes as above. counts.window must equal layers.window;
 // layers.elevation and layers.classes must be rows x cols (CV_32F, CV_8U).
 // Throws a usage Error otherwise or for invalid options.
 VegetationSummary classify_vegetation(const VegetationCounts& counts, const VegetationClassOptions& options,
-                                      TerrainLayers& layers);
+                                      TerrainLayers& layers, VegetationScratch& scratch);
 
 }  // namespace noctua::grid

@@ -82,7 +82,8 @@ Score score(const std::string& map_dir, const grid::VegetationCounts& counts, co
   const cv::Mat gt = io::read_image(classes_png);
   layers.classes = gt.clone();
   layers.classes.setTo(uint8_t(TerrainClass::positive_obstacle), gt == uint8_t(TerrainClass::sparse_vegetation));
-  grid::classify_vegetation(counts, opt, layers);
+  grid::VegetationScratch scratch;
+  grid::classify_vegetation(counts, opt, layers, scratch);
   Score s;
   for (int r = 0; r < gt.rows; ++r)
     for (int c = 0; c < gt.cols; ++c) {

@@ -158,6 +158,7 @@ TEST(VegetationCounts, ProjectsLabelledPixelsIntoTheirCells) {
 struct Layers {
   TerrainLayers l;
   VegetationCounts counts;
+  VegetationScratch scratch;
   Layers() {
     l.window = CellWindow{0, 0, 0.1, 20, 20};
     l.elevation = cv::Mat(20, 20, CV_32F, cv::Scalar(0.0f));
@@ -177,30 +178,30 @@ struct Layers {
 
 TEST(VegetationClassifier, RelabelsObstaclesWithManyDiscontinuitiesAsVegetation) {
   Layers x;
-  const VegetationSummary s = classify_vegetation(x.counts, VegetationClassOptions{}, x.l);
+  const VegetationSummary s = classify_vegetation(x.counts, VegetationClassOptions{}, x.l, x.scratch);
   EXPECT_EQ(s.obstacle_cells, 32u);
   EXPECT_EQ(s.vegetation_cells, 16u);
   EXPECT_EQ(x.at(3, 6), TerrainClass::sparse_vegetation);
   EXPECT_EQ(x.at(13, 6), TerrainClass::positive_obstacle);
   EXPECT_EQ(x.at(9, 9), TerrainClass::ground);  // non-obstacles are left alone
   // Idempotent: vegetation cells are obstacle cells for the next call.
-  classify_vegetation(x.counts, VegetationClassOptions{}, x.l);
+  classify_vegetation(x.counts, VegetationClassOptions{}, x.l, x.scratch);
   EXPECT_EQ(x.at(3, 6), TerrainClass::sparse_vegetation);
 }
 
 TEST(VegetationClassifier, TallOrUnseenObstaclesStaySolid) {
   Layers tall;
   tall.l.elevation(cv::Rect(5, 2, 4, 4)).setTo(3.0f);  // 3 m above the ground around it
-  classify_vegetation(tall.counts, VegetationClassOptions{}, tall.l);
+  classify_vegetation(tall.counts, VegetationClassOptions{}, tall.l, tall.scratch);
   EXPECT_EQ(tall.at(3, 6), TerrainClass::positive_obstacle);
   Layers unseen;
   unseen.counts.points(cv::Rect(5, 2, 4, 4)).setTo(1);
   unseen.counts.discontinuities(cv::Rect(5, 2, 4, 4)).setTo(1);  // 100%, but 16 points < 30
-  classify_vegetation(unseen.counts, VegetationClassOptions{}, unseen.l);
+  classify_vegetation(unseen.counts, VegetationClassOptions{}, unseen.l, unseen.scratch);
   EXPECT_EQ(unseen.at(3, 6), TerrainClass::positive_obstacle);
   Layers nan;
   nan.l.elevation.at<float>(3, 6) = kNaN;
-  classify_vegetation(nan.counts, VegetationClassOptions{}, nan.l);
+  classify_vegetation(nan.counts, VegetationClassOptions{}, nan.l, nan.scratch);
   EXPECT_EQ(nan.at(3, 6), TerrainClass::positive_obstacle);
   EXPECT_EQ(nan.at(3, 7), TerrainClass::sparse_vegetation);
 }
@@ -208,12 +209,12 @@ TEST(VegetationClassifier, TallOrUnseenObstaclesStaySolid) {
 TEST(VegetationClassifier, RejectsAMismatchedWindowAndBadOptions) {
   Layers x;
   x.counts.reset(CellWindow{0, 0, 0.1, 21, 20});
-  EXPECT_TRUE(test::contains(test::error_message([&] { classify_vegetation(x.counts, {}, x.l); }, ExitCode::kUsage),
+  EXPECT_TRUE(test::contains(test::error_message([&] { classify_vegetation(x.counts, {}, x.l, x.scratch); }, ExitCode::kUsage),
                              "differs from the layers' window"));
   Layers y;
   VegetationClassOptions o;
   o.min_ratio = 1.5;
-  EXPECT_TRUE(test::contains(test::error_message([&] { classify_vegetation(y.counts, o, y.l); }, ExitCode::kUsage),
+  EXPECT_TRUE(test::contains(test::error_message([&] { classify_vegetation(y.counts, o, y.l, y.scratch); }, ExitCode::kUsage),
                              "vegetation.min_ratio = 1.5"));
 }
 
