@@ -114,6 +114,21 @@ TEST(VegetationPixels, TexturedHolesCountAsJumpsUntexturedOnesDoNot) {
   EXPECT_EQ(PixelLabel(labels.at<uint8_t>(20, 49)), PixelLabel::textured);
 }
 
+TEST(VegetationPixels, SameLabelsForOneAndTwoThreads) {
+  // Steps and holes everywhere (random disparity 5-60 with 10% NaN), several row chunks.
+  const cv::Mat left = random_image(300, 200, CV_8U, 11);
+  cv::Mat disp(200, 300, CV_32F);
+  cv::RNG rng(4);
+  rng.fill(disp, cv::RNG::UNIFORM, 5.0, 60.0);
+  for (int i = 0; i < 6000; ++i) disp.at<float>(rng.uniform(0, 200), rng.uniform(0, 300)) = kNaN;
+  const stereo::StereoGeometry g{200, 200, 150, 100, 0.2, 0};
+  cv::Mat t1, l1, t2, l2;
+  run_with_threads(1, [&] { label_vegetation_pixels(left, 255, disp, g, VegetationPixelOptions{}, t1, l1); });
+  run_with_threads(2, [&] { label_vegetation_pixels(left, 255, disp, g, VegetationPixelOptions{}, t2, l2); });
+  EXPECT_EQ(cv::countNonZero(l1 != l2), 0);
+  EXPECT_GT(cv::countNonZero(l1 == uint8_t(PixelLabel::discontinuity)), 1000);
+}
+
 TEST(VegetationPixels, RejectsBadInputAndOptions) {
   StemScene s;
   cv::Mat tex, labels;
