@@ -105,17 +105,14 @@ void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::M
   const int W = disparity.cols, H = disparity.rows, r = o.jump_radius_px;
   const double fb = g.fx * g.baseline_m;
   const float inf = std::numeric_limits<float>::infinity();
+  // Holes at least this textured count as jumps (never, without invalid_is_jump).
+  const float hole_texture = o.invalid_is_jump ? float(o.invalid_min_texture) : inf;
   // Key per pixel: the shifted disparity s = d + doffs where valid (depth is
   // f B / s, so a relative drop in s is a relative growth of depth), -1 for a
   // hole that counts as a jump (invalid_is_jump, textured enough), +inf for any
   // other hole. p has a jump iff the minimum key over its neighbourhood is at
   // most s_p (1 - min_jump): one separable minimum filter instead of a scan of
   // every neighbour.
-  auto key = [&](int y, int x) {
-    const double s = double(disparity.at<float>(y, x)) + g.doffs;
-    if (s > 0) return float(s);  // NaN compares false
-    return o.invalid_is_jump && texture.at<float>(y, x) >= o.invalid_min_texture ? -1.0f : inf;
-  };
   const int chunks = (H + kChunkRows - 1) / kChunkRows;
   parallel_for_each_index(size_t(chunks), [&](size_t c) {
     const int y0 = int(c) * kChunkRows, y1 = std::min(H, y0 + kChunkRows);
@@ -126,7 +123,12 @@ void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::M
     hmin.resize(size_t(h1 - h0) * size_t(W));
     row.resize(size_t(W));
     for (int y = h0; y < h1; ++y) {
-      for (int x = 0; x < W; ++x) row[size_t(x)] = key(y, x);
+      const float* d = disparity.ptr<float>(y);
+      const float* t = texture.ptr<float>(y);
+      for (int x = 0; x < W; ++x) {
+        const double s = double(d[x]) + g.doffs;
+        row[size_t(x)] = s > 0 ? float(s) : t[x] >= hole_texture ? -1.0f : inf;  // NaN compares false
+      }
       float* m = hmin.data() + size_t(y - h0) * size_t(W);
       for (int x = 0; x < W; ++x) {
         float v = inf;
