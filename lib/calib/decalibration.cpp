@@ -114,9 +114,13 @@ void DecalibrationMonitor::try_recalibrate(FrameReport& f) {
   window_.clear();
   f.state = RigState::kRecalibrated;
   f.note = (f.note.empty() ? "" : f.note + "; ") + "recalibrated";
+  if (!fit.yaw_refit)
+    f.note += " (yaw held: its 1-sigma " + std::to_string(fit.free_std_deg[1]) + " deg > online.fit.yaw_sigma_max_deg)";
 }
 
-nlohmann::json frame_report_json(const FrameReport& f) {
+using nlohmann::json;
+
+json frame_report_json(const FrameReport& f) {
   nlohmann::json j{{"index", f.index}, {"state", state_name(f.state)}, {"calibration", f.calibration},
                    {"matches", f.residual.matches}, {"outliers", f.residual.outliers},
                    {"window_median_px", f.window_median_px}};
@@ -128,7 +132,7 @@ nlohmann::json frame_report_json(const FrameReport& f) {
   return j;
 }
 
-nlohmann::json event_json(const RecalibrationEvent& e) {
+json event_json(const RecalibrationEvent& e) {
   const auto& r = e.fit;
   return {{"detected_frame", e.detected_frame},
           {"onset_frame", e.onset_frame},
@@ -138,8 +142,10 @@ nlohmann::json event_json(const RecalibrationEvent& e) {
           {"residual_after_px", e.residual_after_px},
           {"rotation_change_deg", r.angle_deg},
           {"rotation_vector_deg", {r.rvec_deg[0], r.rvec_deg[1], r.rvec_deg[2]}},
-          {"rotation_std_deg", {r.std_deg[0], r.std_deg[1], r.std_deg[2]}},
+          {"rotation_std_deg", {r.std_deg[0], r.yaw_refit ? json(r.std_deg[1]) : json(nullptr), r.std_deg[2]}},
           {"rotation_axes", "right camera x (pitch), y (yaw), z (roll)"},
+          {"refit_axes", r.yaw_refit ? json::array({"x", "y", "z"}) : json::array({"x", "z"})},
+          {"free_fit_std_deg", {r.free_std_deg[0], r.free_std_deg[1], r.free_std_deg[2]}},
           {"total_rotation_deg", e.total_rotation_deg},
           {"pooled_frames", e.pooled_frames},
           {"matches", r.matches},

@@ -27,8 +27,11 @@
 // the right camera's x axis) moves every row and is seen from the first match;
 // roll (z) tilts the rows, dy ~ angle * x; yaw (y) changes mostly the disparity
 // and reaches dy only as angle * x * y / f at the image corners — a 0.2-degree yaw
-// stays under a typical detection threshold, and is corrected only when another
-// component triggers the fit.
+// stays under a typical detection threshold. So whatever triggered a fit was pitch
+// or roll, and yaw is refit only when the fit can see it: when its three-axis
+// 1-sigma exceeds fit.yaw_sigma_max_deg it is held at the calibration's value
+// (rotation_refit.hpp; the event's fit says which axes were refit, with the
+// three-axis sigmas that decided it).
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>

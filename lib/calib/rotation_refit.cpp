@@ -50,9 +50,20 @@ double median_abs(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Levenberg-Marquardt on the selected matches from dR; returns the new dR.
+constexpr int kYaw = 1;  // the right camera's y axis in a rotation vector
+
+// A normal matrix and gradient with the yaw row and column taken out when yaw is
+// held: the solve then gives d[kYaw] = 0.
+void hold_yaw_in(cv::Matx33d& H, cv::Vec3d& g, bool hold) {
+  if (!hold) return;
+  for (int k = 0; k < 3; ++k) H(kYaw, k) = H(k, kYaw) = 0;
+  H(kYaw, kYaw) = 1, g[kYaw] = 0;
+}
+
+// Levenberg-Marquardt on the selected matches from dR (yaw updates zero when
+// held); returns the new dR.
 cv::Matx33d refine(const std::vector<RayMatch>& m, const std::vector<size_t>& sel, const Calibration& c,
-                   cv::Matx33d dR, cv::Matx33d* normal = nullptr, double* rms = nullptr) {
+                   cv::Matx33d dR, bool hold_yaw) {
   double lambda = 1e-3;
   auto cost = [&](const cv::Matx33d& R) {
     double s = 0;
@@ -63,9 +74,8 @@ cv::Matx33d refine(const std::vector<RayMatch>& m, const std::vector<size_t>& se
     return s;
   };
   double current = cost(dR);
-  cv::Matx33d H;
   for (int it = 0; it < 30; ++it) {
-    H = cv::Matx33d::zeros();
+    cv::Matx33d H = cv::Matx33d::zeros();
     cv::Vec3d g;
     for (size_t i : sel) {
       Linearised l = linearise(m[i], c, dR);
@@ -73,6 +83,7 @@ cv::Matx33d refine(const std::vector<RayMatch>& m, const std::vector<size_t>& se
       H += l.J * l.J.t();
       g += l.J * l.r;
     }
+    hold_yaw_in(H, g, hold_yaw);
     bool improved = false;
     for (int tries = 0; tries < 10 && !improved; ++tries) {
       cv::Matx33d Hd = H;
@@ -91,8 +102,6 @@ cv::Matx33d refine(const std::vector<RayMatch>& m, const std::vector<size_t>& se
     }
     if (!improved) break;
   }
-  if (normal) *normal = H;
-  if (rms) *rms = sel.empty() ? 0 : std::sqrt(current / sel.size());
   return dR;
 }
 
@@ -115,7 +124,10 @@ double rotation_angle_deg(const cv::Matx33d& R) {
   return std::acos(cosang) * kDeg;
 }
 
-RotationFit fit_right_rotation(const std::vector<RayMatch>& m, const Calibration& c, const RotationFitOptions& o) {
+namespace {
+
+// One fit: all three axes, or pitch and roll with yaw held.
+RotationFit fit_axes(const std::vector<RayMatch>& m, const Calibration& c, const RotationFitOptions& o, bool hold_yaw) {
   RotationFit f;
   f.matches = static_cast<int>(m.size());
   if (!c.stereo()) return f.failure = "a mono calibration has no stereo rotation", f;
@@ -132,11 +144,15 @@ RotationFit fit_right_rotation(const std::vector<RayMatch>& m, const Calibration
   const int n = static_cast<int>(m.size());
   for (int it = 0; it < o.ransac_iterations; ++it) {
     int s[3] = {rng.uniform(0, n), rng.uniform(0, n), rng.uniform(0, n)};
-    if (s[0] == s[1] || s[1] == s[2] || s[0] == s[2]) continue;
+    if (s[0] == s[1] || (!hold_yaw && (s[1] == s[2] || s[0] == s[2]))) continue;
     cv::Matx33d A;
     cv::Vec3d b;
     bool valid = true;
     for (int k = 0; k < 3; ++k) {
+      if (hold_yaw && k == 2) {  // 2-match samples; the third row says d_yaw = 0
+        A(k, 0) = A(k, 2) = 0, A(k, kYaw) = 1, b[k] = 0;
+        continue;
+      }
       const Linearised& l = lin[s[k]];
       valid = valid && l.valid;
       for (int j = 0; j < 3; ++j) A(k, j) = l.J[j];
@@ -151,11 +167,9 @@ RotationFit fit_right_rotation(const std::vector<RayMatch>& m, const Calibration
   }
   cv::Matx33d dR = exp_so3(best);
   std::vector<size_t> in = inliers_of(m, c, dR, o.inlier_px);
-  cv::Matx33d H;
-  double rms = 0;
   for (int round = 0; round < o.refine_rounds; ++round) {
     if (static_cast<int>(in.size()) < o.min_inliers) break;
-    dR = refine(m, in, c, dR, &H, &rms);
+    dR = refine(m, in, c, dR, hold_yaw);
     in = inliers_of(m, c, dR, o.inlier_px);
   }
   f.inliers = static_cast<int>(in.size());
@@ -168,21 +182,40 @@ RotationFit fit_right_rotation(const std::vector<RayMatch>& m, const Calibration
   double ss = 0;
   for (double r : after) ss += r * r;
   f.rms_after_px = std::sqrt(ss / after.size());
-  // Covariance sigma^2 (J^T J)^-1 of the final linearisation.
+  // Covariance sigma^2 (J^T J)^-1 of the final linearisation. A held yaw is no
+  // parameter: its row and column leave the normal matrix (its variance is 0), and
+  // the scatter has one degree of freedom more.
   cv::Matx33d Hf = cv::Matx33d::zeros();
+  cv::Vec3d unused;
   for (size_t i : in) {
     Linearised l = linearise(m[i], c, dR);
     if (l.valid) Hf += l.J * l.J.t();
   }
-  cv::Matx33d cov = Hf.inv(cv::DECOMP_SVD) * (ss / std::max<size_t>(1, after.size() - 3));
+  hold_yaw_in(Hf, unused, hold_yaw);
+  const size_t params = hold_yaw ? 2 : 3;
+  cv::Matx33d cov = Hf.inv(cv::DECOMP_SVD) * (ss / std::max<size_t>(1, after.size() - params));
+  if (hold_yaw) cov(kYaw, kYaw) = 0;
   for (int k = 0; k < 3; ++k) f.std_deg[k] = std::sqrt(std::max(0.0, cov(k, k))) * kDeg;
   cv::Vec3d w;
   cv::Rodrigues(dR, w);
   f.dR = dR;
   f.rvec_deg = w * kDeg;
   f.angle_deg = cv::norm(w) * kDeg;
+  f.yaw_refit = !hold_yaw;
   f.ok = true;
   return f;
+}
+
+}  // namespace
+
+RotationFit fit_right_rotation(const std::vector<RayMatch>& m, const Calibration& c, const RotationFitOptions& o) {
+  RotationFit all = fit_axes(m, c, o, false);
+  if (!all.ok) return all;
+  all.free_std_deg = all.std_deg;
+  if (!(all.std_deg[kYaw] > o.yaw_sigma_max_deg)) return all;
+  RotationFit held = fit_axes(m, c, o, true);
+  held.free_std_deg = all.std_deg;
+  return held;
 }
 
 Calibration rotate_right_camera(const Calibration& c, const cv::Matx33d& dR) {

@@ -3,10 +3,16 @@
 // 0.2 degrees on its mount between frames 2 and 3. The first frames of the manifest
 // come from the rig as calibrated, the later ones from the same rig with the turned
 // right camera; noctua-calibrate watches with the unperturbed rig's exact
-// calibration.json, must detect the turn at frame 3 and re-estimate the right
-// camera's rotation: pitch and roll within 0.02 degrees of the turned rig's
-// calibration.json, yaw (hardly observable from rows) within 3 sigma of the fit's
-// own uncertainty (~0.02 degrees here; the pitch run's yaw is 0.05 degrees off).
+// calibration.json, must see the onset at frame 3, detect it at frame 5 (the
+// window median of 5 frames needs 3 turned ones) and re-estimate the right camera's
+// rotation within 0.02 degrees (angle of R_est R_true^T) of the turned rig's
+// calibration.json.
+//
+// Yaw (right camera y axis) reaches dy only as angle x y / f: on these 480x360
+// frames the three-axis fit's yaw 1-sigma is ~0.022 degrees (and its error 0.05
+// degrees on the pitch rig, 0.0-0.07 on other 3-frame pools of this drive), above
+// online.fit.yaw_sigma_max_deg (0.01), so yaw is held at the calibration's value
+// and only pitch and roll are refit; the report must say so.
 //
 // The synth keeps the right camera centre (T = -R (C + t_err)), so a turned rig's
 // calibration is R' = dR R, T' = dR T: exactly the re-fit's model.
@@ -26,6 +32,7 @@ namespace {
 using nlohmann::json;
 
 constexpr int kFrames = 6, kOnset = 3;
+constexpr int kDetected = 5;  // window 5: its median exceeds the threshold with 3 turned frames
 
 // A uav-pole-like drive: 5 m above a textured field, cameras pitched 25 degrees
 // down so that the field fills most of the image (features everywhere, which roll
@@ -131,6 +138,8 @@ class cli_test_calibrate_online_synth : public ::testing::Test {
     ASSERT_EQ(j["recalibration"]["events"].size(), 1u) << j["recalibration"].dump();
     const json& e = j["recalibration"]["events"][0];
     EXPECT_EQ(e["onset_frame"], kOnset) << e.dump();
+    EXPECT_EQ(e["detected_frame"], kDetected) << e.dump();
+    EXPECT_EQ(e["recalibrated_frame"], kDetected) << e.dump();  // the pool of 3 is there at detection
     const auto cal = calib::calibration_from_json(j, out);
     // The residual rotation R_est R_true^T as a rotation vector in the right camera
     // frame (the re-fit's R' = dR R turns about it): x pitch, y yaw, z roll.
@@ -139,17 +148,18 @@ class cli_test_calibrate_online_synth : public ::testing::Test {
     v *= 180 / CV_PI;
     const double err = calib::rotation_angle_deg(cal.R * rig_R(axis).t());
     const double turn = calib::rotation_angle_deg(rig_R(axis) * rig_R("ideal").t());
-    const double yaw_std = e["rotation_std_deg"][1].get<double>();
+    const double free_yaw_std = e["free_fit_std_deg"][1].get<double>();
     std::printf("[ %s ] true turn %.4f deg; R_est R_true^T: %.5f deg, (pitch, yaw, roll) = (%.5f, %.5f, %.5f) deg, "
-                "yaw 1-sigma %.4f deg; median |dy| before %.3f px, after %.3f px\n",
-                axis.c_str(), turn, err, v[0], v[1], v[2], yaw_std, e["residual_before_px"].get<double>(),
-                e["residual_after_px"].get<double>());
-    EXPECT_LT(std::abs(v[0]), 0.02) << "pitch error (deg); event " << e.dump();
-    EXPECT_LT(std::abs(v[2]), 0.02) << "roll error (deg); event " << e.dump();
-    // Yaw reaches dy only as angle x y / f: on 480x360 frames its 1-sigma is ~0.02
-    // degrees, so the full angle can miss 0.02 degrees by the yaw alone; it must stay
-    // within 3 sigma of what the fit reports.
-    EXPECT_LT(std::abs(v[1]), 3 * yaw_std) << "yaw error (deg) against the fit's own 1-sigma";
+                "three-axis yaw 1-sigma %.4f deg, refit axes %s; median |dy| before %.3f px, after %.3f px\n",
+                axis.c_str(), turn, err, v[0], v[1], v[2], free_yaw_std, e["refit_axes"].dump().c_str(),
+                e["residual_before_px"].get<double>(), e["residual_after_px"].get<double>());
+    EXPECT_NEAR(turn, 0.2, 1e-6);
+    EXPECT_LT(err, 0.02) << "angle of R_est R_true^T (deg); event " << e.dump();
+    // Yaw held: its three-axis 1-sigma is above the default bound (0.01 degrees), the
+    // report names the refit axes and has no sigma for yaw.
+    EXPECT_GT(free_yaw_std, 0.01) << e.dump();
+    EXPECT_EQ(e["refit_axes"], json::array({"x", "z"})) << e.dump();
+    EXPECT_TRUE(e["rotation_std_deg"][1].is_null()) << e.dump();
   }
 
   static TempDir* dir_;

@@ -127,6 +127,11 @@ TEST(decalibration, PitchIsDetectedAndCorrected) {
   SeqRun r = run_sequence(dR, test_options());
   print("pitch", r);
   expect_detected_and_corrected(r, dR, 0.02);
+  // On this scene yaw's 1-sigma (~0.006 degrees) is under the default bound: all
+  // three axes are refit.
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_TRUE(r.events[0].fit.yaw_refit);
+  EXPECT_LT(r.events[0].fit.free_std_deg[1], RotationFitOptions{}.yaw_sigma_max_deg);
 }
 
 TEST(decalibration, RollIsDetectedAndCorrected) {
@@ -182,6 +187,23 @@ TEST(decalibration, YawIsBarelyObservable) {
               fit.rvec_deg[2], fit.std_deg[0], fit.std_deg[1], fit.std_deg[2], err);
   EXPECT_GT(fit.std_deg[1], 5 * fit.std_deg[0]);  // yaw is the weak axis
   EXPECT_LT(err, 0.05);
+  EXPECT_TRUE(fit.yaw_refit);
+
+  // The price of holding yaw (a bound below its 1-sigma): a pure yaw turn is left
+  // uncorrected, and pitch and roll do not absorb it (its dy ~ x y / f is neither).
+  RotationFitOptions hold;
+  hold.yaw_sigma_max_deg = 0;
+  RotationFit held = fit_right_rotation(r.turned, scene::ideal_rig(), hold);
+  ASSERT_TRUE(held.ok) << held.failure;
+  std::printf("yaw held: (%.4f %.4f %.4f) deg +- (%.4f %.4f %.4f)\n", held.rvec_deg[0], held.rvec_deg[1],
+              held.rvec_deg[2], held.std_deg[0], held.std_deg[1], held.std_deg[2]);
+  EXPECT_FALSE(held.yaw_refit);
+  EXPECT_EQ(held.std_deg[1], 0.0);
+  EXPECT_EQ(held.free_std_deg, fit.std_deg);  // the three-axis fit that decided the hold
+  EXPECT_LT(std::abs(held.rvec_deg[1]), 1e-6);
+  EXPECT_LT(std::abs(held.rvec_deg[0]), 0.01);
+  EXPECT_LT(std::abs(held.rvec_deg[2]), 0.01);
+  EXPECT_NEAR(rotation_angle_deg(held.dR * dR.t()), 0.2, 0.01);
 }
 
 }  // namespace
