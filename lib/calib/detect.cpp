@@ -79,6 +79,7 @@ Detection detect_target(const cv::Mat& gray, const TargetSpec& target, const Det
     if (target.type != "chessboard") throw_usage("detect", "", "detect.frontend", "thermal", "needs a chessboard target");
     ThermalOptions t;
     t.saddle_refine = o.thermal_saddle;
+    t.symmetry_refine = o.thermal_symmetry;
     return detect_thermal_chessboard(gray, target.pattern_size(), o, t);
   }
   cv::Mat img8 = to_8bit(gray, o.stretch_low_pct, o.stretch_high_pct);

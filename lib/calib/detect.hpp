@@ -27,8 +27,12 @@ struct DetectOptions {
   bool exhaustive = false;           // SB detector's exhaustive search (slower; finds harder boards)
   // Thermal front end: saddle-point refinement of the corners. Off by default: on the
   // VIMS LWIR frames the SB detector's own sub-pixel corners fit better (stereo RMS
-  // 0.39 px with all 8 pairs vs 0.42 px with 7); it helps on strongly blurred boards.
+  // 0.39 px with all 8 pairs vs 0.42 px with 7, both measured before thermal_symmetry);
+  // it helps on strongly blurred boards.
   bool thermal_saddle = false;
+  // Thermal front end: point-symmetry refinement of the corners on the input frame
+  // (thermal_frontend.hpp step 4): without it calib-lwir's fx comes out 1.6 % short.
+  bool thermal_symmetry = true;
 
   template <class V>
   void visit(V& v) {
@@ -42,6 +46,9 @@ struct DetectOptions {
     v("stretch_high_pct", stretch_high_pct, Meta("16-bit to 8-bit: percentile mapped to 255").in("%").range(50, 100));
     v("exhaustive", exhaustive, Meta("SB detector: exhaustive search (several times slower, finds harder boards)"));
     v("thermal_saddle", thermal_saddle, Meta("Thermal front end: refine corners as saddle points of the smoothed image"));
+    v("thermal_symmetry", thermal_symmetry,
+      Meta("Thermal front end: refine corners by point symmetry on the input frame (after the saddle refinement when "
+           "both are on)"));
     v("charuco_min_corners", charuco_min_corners, Meta("ChArUco views with fewer corners are dropped").range(4, 10000));
   }
   std::vector<std::string> violations() const;

@@ -55,6 +55,7 @@ Detection detect_thermal_chessboard(const cv::Mat& gray, cv::Size pattern, const
         // Back to input pixels (centres at integers: x0 = (x + 0.5) / s - 0.5).
         for (auto& p : d.points) p = cv::Point2f((p.x + 0.5f) / scale - 0.5f, (p.y + 0.5f) / scale - 0.5f);
         if (t.saddle_refine) refine_saddle_points(norm, d.points, grid_spacing(d.points, pattern), t.saddle);
+        if (t.symmetry_refine) refine_symmetric_corners(gray, d.points, grid_spacing(d.points, pattern), t.symmetry);
         if (!grid_is_consistent(d.points, pattern)) continue;
         std::ostringstream m;
         m << "thermal sigma=" << sigma << " box=" << box << (invert ? " inv" : "") << " scale=" << scale << " " << d.method;

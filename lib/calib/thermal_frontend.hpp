@@ -14,7 +14,12 @@
 //  3. optionally, saddle-point refinement of every corner on the smoothed normalised image (a
 //     quadratic fit whose saddle is the corner), which suits blurred corners better
 //     than cornerSubPix's gradient orthogonality; a corner whose fit does not
-//     converge near the detector's position keeps that position.
+//     converge near the detector's position keeps that position;
+//  4. point-symmetry refinement on the input image (symmetry_refine.hpp, on by
+//     default): the detectors' corners on the normalised image are biased where
+//     the normalisation box reaches past the board (outer corners of small views
+//     shifted inwards by up to 1.2 px); the symmetry fit on the raw frame is not,
+//     and is unaffected by the heating's smooth field.
 // A detection is accepted only when the refined grid is consistent (see
 // grid_is_consistent).
 #include <opencv2/core.hpp>
@@ -22,6 +27,7 @@
 
 #include "calib/detect.hpp"
 #include "calib/saddle_refine.hpp"
+#include "calib/symmetry_refine.hpp"
 
 namespace noctua::calib {
 
@@ -32,6 +38,8 @@ struct ThermalOptions {
   std::vector<double> denoise = {0.0};           // Gaussian pre-smoothing sigmas tried, px (0 = none)
   bool saddle_refine = true;                     // step 3 (false: keep the detector's corners)
   SaddleOptions saddle;
+  bool symmetry_refine = true;                   // step 4 (from step 3's corners when both are on)
+  SymmetryOptions symmetry;
 };
 
 // 8-bit band-pass normalised image (step 1) after an optional Gaussian smoothing of

@@ -29,3 +29,9 @@ noctua_add_test(calibrate_online_synth_cli_test SOURCES cli_helpers.cpp calibrat
                 LIBS noctua_io noctua_calib LABELS slow)
 add_dependencies(calibrate_online_synth_cli_test noctua-synth noctua-calibrate)
 target_compile_definitions(calibrate_online_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-calibrate's thermal front end on the bundled heated-board scene (calib-lwir, 18
+# raw LWIR pairs): ~8 s CPU to render and ~40 s to detect and calibrate: slow.
+noctua_add_test(calibrate_thermal_synth_cli_test SOURCES cli_helpers.cpp calibrate_thermal_synth_cli_test.cpp
+                LIBS noctua_io LABELS slow)
+add_dependencies(calibrate_thermal_synth_cli_test noctua-synth noctua-calibrate)
+target_compile_definitions(calibrate_thermal_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
