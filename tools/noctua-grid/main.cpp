@@ -19,6 +19,7 @@
 #include "io/point_cloud.hpp"
 #include "io/pose_json.hpp"
 #include "io/sidecar.hpp"
+#include "terrain.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -190,15 +191,17 @@ int run_occupancy(int argc, char** argv) {
 int run(int argc, char** argv) {
   const std::string sub = argc > 1 ? argv[1] : "";
   if (sub == "occupancy") return run_occupancy(argc - 1, argv + 1);
+  if (sub == "terrain") return grid_tool::run_terrain(argc - 1, argv + 1);
   if (sub == "--version") return run_occupancy(argc, argv);
   if (sub.empty() || sub == "--help" || sub == "-h") {
     std::cout << "noctua-grid: maps from disparity sequences with poses\n\n"
                  "Usage: noctua-grid SUBCOMMAND [OPTIONS]\n\n"
                  "Subcommands:\n"
-                 "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n";
+                 "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n"
+                 "  terrain     2.5D terrain layers (elevation, slope, steps, negative obstacles) and classes\n";
     return sub.empty() ? 2 : 0;
   }
-  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy");
+  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy, terrain");
 }
 
 }  // namespace

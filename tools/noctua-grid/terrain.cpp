@@ -1,0 +1,280 @@
+// noctua-grid terrain: tiles of voxel columns -> elevation, variance, slope,
+// roughness, step height, negative step, count, age and classes over a window
+// (lib/grid/terrain_map.hpp), written as lib/grid/terrain_layers.hpp says.
+#include "terrain.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "app/provenance.hpp"
+#include "app/tool.hpp"
+#include "core/parallel.hpp"
+#include "grid/terrain_map.hpp"
+#include "io/atomic_file.hpp"
+#include "io/disparity_codec.hpp"
+#include "io/image_io.hpp"
+#include "io/json_file.hpp"
+#include "io/manifest.hpp"
+#include "io/pose_json.hpp"
+#include "io/sidecar.hpp"
+#include "viz/colorize.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace noctua::grid_tool {
+
+namespace {
+
+const char* kStage = "noctua-grid terrain";
+
+struct FloatLayer {
+  const char* name;
+  cv::Mat grid::TerrainLayers::*field;
+  const char* unit;
+};
+const FloatLayer kFloatLayers[] = {
+    {"elevation", &grid::TerrainLayers::elevation, "m"},   {"variance", &grid::TerrainLayers::variance, "m^2"},
+    {"slope", &grid::TerrainLayers::slope, "deg"},         {"roughness", &grid::TerrainLayers::roughness, "m"},
+    {"step_height", &grid::TerrainLayers::step_height, "m"}, {"negative_step", &grid::TerrainLayers::negative_step, "m"},
+    {"count", &grid::TerrainLayers::count, "points"},      {"age", &grid::TerrainLayers::age, "s"}};
+
+std::vector<std::string> output_files() {
+  std::vector<std::string> f;
+  for (const auto& l : kFloatLayers) f.push_back(std::string(l.name) + ".exr"), f.push_back(std::string(l.name) + ".png");
+  f.insert(f.end(), {"classes.png", "classes.preview.png", "map.json"});
+  return f;
+}
+
+void declare_terrain(app::Tool& tool) {
+  tool.io_option("manifest", "Sequence manifest (frame ids, order, times t, poses world_from_rig, rig.rig_from_left_camera)");
+  tool.io_option("input", "Directory of disparities <id><input_suffix> with sidecars (noctua-disparity/-filter --out)");
+  tool.io_option("out", "Output directory (<layer>.exr + .png previews, classes.png, map.json)");
+  auto opt = [&](OptionSpec s) { tool.options().declare(std::move(s)); };
+  opt({"input_suffix", OptionType::kString, ".exr", "", "File name of a frame's disparity after its id"});
+  opt({"window.auto", OptionType::kBool, true, "", "Output window = bounding box of the known cells (else window.x_min..y_max)"});
+  opt({"window.x_min", OptionType::kDouble, -20.0, "m", "Output window lower x (map frame; a multiple of terrain.resolution_m)"});
+  opt({"window.x_max", OptionType::kDouble, 20.0, "m", "Output window upper x"});
+  opt({"window.y_min", OptionType::kDouble, -20.0, "m", "Output window lower y"});
+  opt({"window.y_max", OptionType::kDouble, 20.0, "m", "Output window upper y"});
+  declare_options(tool.options(), "terrain.", grid::TerrainOptions{});
+  tool.validator([](const OptionSet& o) {
+    auto v = load_options<grid::TerrainOptions>(o, "terrain.").violations();
+    if (!o.get_bool("window.auto")) {
+      for (const char* a : {"x", "y"}) {
+        const std::string lo = std::string("window.") + a + "_min", hi = std::string("window.") + a + "_max";
+        if (!(o.get_double(lo) < o.get_double(hi))) v.push_back(hi + " = " + o.value(hi).dump() + ": must be greater than " + lo);
+      }
+    }
+    return v;
+  });
+  tool.requirement([](const OptionSet& o) {
+    std::vector<std::string> v;
+    for (const char* k : {"manifest", "input", "out"})
+      if (o.get_string(k).empty()) v.push_back(std::string(k) + " = \"\": required (--" + k + ")");
+    if (o.get_string("shard") != "0/1") v.push_back("shard = " + o.get_string("shard") + ": one map integrates every frame");
+    return v;
+  });
+  tool.epilog(
+      "\nExamples:\n"
+      "  noctua-grid terrain --manifest run/half/manifest.json --input run/half/gt --out run/terrain\n"
+      "  noctua-grid terrain --manifest m.json --input disp/ --out t/ --set terrain.outlier_rejection=false\n");
+}
+
+struct TerrainFrame {
+  std::string id, disparity;
+  double t = 0, ground_z = 0;
+  Rigid world_from_camera;
+};
+
+// Frames with their camera pose, time (the manifest's t, else the frame index /
+// 10 s) and the ground height under the vehicle (the rig origin's z: rigs stand
+// on the ground in the map frame, as noctua-synth's do).
+std::vector<TerrainFrame> frames_from_manifest(const OptionSet& o) {
+  const std::string m = o.get_string("manifest");
+  const io::Sequence seq = io::read_manifest(m);
+  if (seq.frames.empty()) throw_usage(kStage, m, "frames", "[]", "no frames to map");
+  if (!seq.rig.is_object() || !seq.rig.contains("rig_from_left_camera"))
+    throw_usage(kStage, m, "rig.rig_from_left_camera", "missing", "poses are world_from_rig; the left camera's mount is needed");
+  const Rigid rig_from_cam = io::pose_from_json(seq.rig["rig_from_left_camera"], m, "rig.rig_from_left_camera");
+  std::vector<TerrainFrame> out;
+  for (size_t i = 0; i < seq.frames.size(); ++i) {
+    const std::string key = "frames[" + std::to_string(i) + "].pose";
+    if (seq.frames[i].pose.is_null()) throw_usage(kStage, m, key, "missing", "every frame of a map needs a pose");
+    const Rigid world_from_rig = io::pose_from_json(seq.frames[i].pose, m, key);
+    const double t = seq.frames[i].t.value_or(double(i) / 10);
+    if (!out.empty() && t < out.back().t)
+      throw_usage(kStage, m, "frames[" + std::to_string(i) + "].t", std::to_string(t), "frame times must not decrease");
+    out.push_back({seq.frames[i].id,
+                   (fs::path(o.get_string("input")) / (seq.frames[i].id + o.get_string("input_suffix"))).string(), t,
+                   world_from_rig.t[2], world_from_rig * rig_from_cam});
+  }
+  return out;
+}
+
+std::pair<cv::Mat, stereo::StereoGeometry> read_frame(const TerrainFrame& f) {
+  if (!io::file_exists(f.disparity)) throw_usage(kStage, f.disparity, "input", f.disparity, "not found");
+  cv::Mat d = io::read_disparity(f.disparity);
+  const auto side = io::read_sidecar(f.disparity);
+  if (!side || !side->contains("camera") || (*side)["camera"].is_null())
+    throw_usage(kStage, io::sidecar_path(f.disparity), "camera", "missing", "the map needs the disparity's camera model");
+  const auto c = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(f.disparity));
+  if (c.width != d.cols || c.height != d.rows)
+    throw_usage(kStage, io::sidecar_path(f.disparity), "camera.width", std::to_string(c.width),
+                "camera is " + std::to_string(c.width) + "x" + std::to_string(c.height) + " but the disparity is " +
+                    std::to_string(d.cols) + "x" + std::to_string(d.rows));
+  return {d, stereo::StereoGeometry{c.fx, c.fy, c.cx, c.cy, c.baseline_m, c.doffs}};
+}
+
+bool map_is_current(const std::string& out, const std::string& hash) {
+  for (const auto& f : output_files())
+    if (!io::file_exists((fs::path(out) / f).string())) return false;
+  try {
+    const json m = io::read_json_file((fs::path(out) / "map.json").string());
+    return m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+// Display range of a layer: fixed for bounded quantities, else the data's.
+std::pair<double, double> display_range(const std::string& name, const cv::Mat& m) {
+  double lo = 0, hi = 0;
+  bool any = false;
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) {
+      const float v = m.at<float>(r, c);
+      if (!std::isfinite(v)) continue;
+      lo = any ? std::min(lo, double(v)) : v, hi = any ? std::max(hi, double(v)) : v, any = true;
+    }
+  if (name == "slope") return {0, 45};
+  if (name != "elevation") lo = 0;
+  if (!(hi > lo)) hi = lo + 1;
+  return {lo, hi};
+}
+
+// Classes as colours (noctua-synth's preview palette), looking down on the map,
+// with a legend strip. RGB.
+cv::Mat classes_preview(const cv::Mat& cls) {
+  const cv::Vec3b colour[5] = {{0, 0, 0}, {150, 150, 150}, {220, 40, 40}, {40, 80, 230}, {40, 200, 60}};
+  const char* names[5] = {"unknown", "ground", "positive", "negative", "vegetation"};
+  const int scale = std::max(1, 480 / std::max(1, cls.cols)), w = std::max(cls.cols * scale, 400);
+  cv::Mat img(cls.rows * scale + 24, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int r = 0; r < cls.rows; ++r)
+    for (int c = 0; c < cls.cols; ++c) {
+      const uint8_t k = std::min<uint8_t>(cls.at<uint8_t>(r, c), 4);
+      img(cv::Rect(c * scale, (cls.rows - 1 - r) * scale, scale, scale)).setTo(colour[k]);
+    }
+  for (int k = 0; k < 5; ++k) {
+    const int x = 4 + k * (w / 5);
+    cv::rectangle(img, cv::Rect(x, cls.rows * scale + 6, 12, 12), cv::Scalar(colour[k]), cv::FILLED);
+    cv::putText(img, names[k], {x + 16, cls.rows * scale + 17}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+  return img;
+}
+
+}  // namespace
+
+int run_terrain(int argc, char** argv) {
+  using clock = std::chrono::steady_clock;
+  app::Tool tool(kStage, "LS3-style terrain map (voxel-column tiles, outlier rejection, layers, negative obstacles)");
+  declare_terrain(tool);
+  if (auto code = tool.parse(argc, argv)) return *code;
+  const OptionSet& o = tool.options();
+  const auto t0 = clock::now();
+  const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
+  const json options = o.output_options_json();
+  const std::string hash = o.options_hash();
+  if (tool.resume() && map_is_current(out, hash)) {
+    std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
+    return 0;
+  }
+  if (!tool.overwrite())
+    for (const auto& f : output_files())
+      if (io::file_exists((fs::path(out) / f).string()))
+        throw_usage(kStage, (fs::path(out) / f).string(), "out", out, "exists; use --overwrite (or --resume)");
+  const std::vector<TerrainFrame> frames = frames_from_manifest(o);
+  const auto opt = load_options<grid::TerrainOptions>(o, "terrain.");
+  grid::TerrainMap map(opt);
+  json per_frame = json::array();
+  std::vector<std::string> inputs{o.get_string("manifest")};
+  double update_ms = 0;
+  for (const TerrainFrame& f : frames) {
+    const auto [disp, cam] = read_frame(f);
+    const auto a = clock::now();
+    grid::TerrainFrameStats st;
+    run_with_threads(tool.threads(), [&] { st = map.insert_disparity(disp, cam, f.world_from_camera, f.ground_z, f.t); });
+    const double ms = std::chrono::duration<double, std::milli>(clock::now() - a).count();
+    update_ms += ms;
+    per_frame.push_back({{"id", f.id}, {"points", st.points}, {"out_of_band", st.out_of_band},
+                         {"dropped_pool", st.dropped_pool}, {"dirty_cells", st.dirty_cells},
+                         {"tiles_in_use", st.tiles_in_use}, {"tiles_recycled", st.tiles_recycled},
+                         {"negative_cells", st.negative_cells}, {"update_ms", ms}});
+    inputs.push_back(f.disparity);
+    tool.log().info("frame " + f.id + ": " + std::to_string(st.points) + " points, " + std::to_string(st.dirty_cells) +
+                    " cells updated");
+  }
+  grid::CellWindow win;
+  if (o.get_bool("window.auto")) {
+    win = map.known_extent();
+  } else {
+    const double res = opt.resolution_m;
+    const double x0 = std::floor(o.get_double("window.x_min") / res + 1e-9), y0 = std::floor(o.get_double("window.y_min") / res + 1e-9);
+    win.resolution = res, win.x0 = x0 * res, win.y0 = y0 * res;
+    win.cols = int(std::ceil(o.get_double("window.x_max") / res - 1e-9) - x0);
+    win.rows = int(std::ceil(o.get_double("window.y_max") / res - 1e-9) - y0);
+  }
+  if (win.cols <= 0 || win.rows <= 0) throw_runtime(kStage, o.get_string("manifest"), "no cell of the map was observed");
+  const grid::TerrainLayers L = map.layers(win);
+  auto path = [&](const std::string& f) { return (fs::path(out) / f).string(); };
+  const json prov = app::provenance(tool, options, hash, inputs, started,
+                                    std::chrono::duration<double>(clock::now() - t0).count());
+  const json window{{"x0", win.x0}, {"y0", win.y0}, {"resolution_m", win.resolution}, {"cols", win.cols}, {"rows", win.rows}};
+  const json frame_block{{"map_frame", "world (the poses' frame: x forward, y left, z up)"}, {"window", window},
+                         {"orientation", "row r, column c: x0 + [c, c+1) res, y0 + [r, r+1) res (PNG previews flipped: y up)"}};
+  json layers = json::object();
+  json class_counts = json::object();
+  for (const auto& l : kFloatLayers) {
+    const cv::Mat& m = L.*(l.field);
+    const std::string exr = std::string(l.name) + ".exr", png = std::string(l.name) + ".png";
+    io::write_image(path(exr), m);
+    io::write_sidecar(path(exr), {{"kind", std::string("terrain_") + l.name}, {"grid", frame_block},
+                                  {"encoding", {{"type", "float"}, {"units", l.unit}, {"invalid", "nan"}}},
+                                  {"provenance", prov}});
+    const auto [lo, hi] = display_range(l.name, m);
+    cv::Mat flipped;
+    cv::flip(m, flipped, 0);
+    io::write_image(path(png), viz::colorize_with_legend(flipped, lo, hi, l.unit));
+    io::write_sidecar(path(png), {{"kind", std::string("terrain_preview_") + l.name}, {"grid", frame_block},
+                                  {"colour_map", "turbo"}, {"range", {lo, hi}}, {"units", l.unit},
+                                  {"orientation", "looking down: x to the right, y up; black = unknown"},
+                                  {"provenance", prov}});
+    layers[l.name] = exr;
+  }
+  io::write_image(path("classes.png"), L.classes);
+  const char* names[5] = {"unknown", "ground", "positive_obstacle", "negative_obstacle", "sparse_vegetation"};
+  json legend = json::object();
+  for (int k = 0; k < 5; ++k) legend[std::to_string(k)] = names[k], class_counts[names[k]] = cv::countNonZero(L.classes == k);
+  io::write_sidecar(path("classes.png"), {{"kind", "terrain_classes"}, {"grid", frame_block},
+                                          {"encoding", {{"type", "png8"}, {"values", legend}}}, {"provenance", prov}});
+  io::write_image(path("classes.preview.png"), classes_preview(L.classes));
+  io::write_sidecar(path("classes.preview.png"), {{"kind", "terrain_classes_preview"}, {"grid", frame_block},
+                                                  {"orientation", "looking down: x to the right, y up"},
+                                                  {"colours", "black unknown, grey ground, red positive obstacle, "
+                                                              "blue negative obstacle, green sparse vegetation"},
+                                                  {"provenance", prov}});
+  layers["classes"] = "classes.png";
+  const json stats{{"frames", frames.size()}, {"update_ms_total", update_ms},
+                   {"update_ms_per_frame", update_ms / double(frames.size())}, {"classes", class_counts}};
+  const json mapj{{"kind", "terrain_map"}, {"schema", io::kSidecarSchema}, {"window", window}, {"grid", frame_block},
+                  {"layers", layers}, {"stats", stats}, {"frames", per_frame}, {"provenance", prov}};
+  io::write_text_atomic(path("map.json"), mapj.dump(2) + "\n");  // last: marks the map complete
+  std::cout << json{{"frames", frames.size()}, {"out", out}, {"window", window}, {"stats", stats}}.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace noctua::grid_tool
