@@ -199,10 +199,15 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
   st.dirty_cells = dirty_.size();
   // Collapse the dirty columns; their bounding box in global cells.
   const cv::Vec3d cam_pos = wc.t;
+  // Columns are independent: collapse them in parallel (fixed chunks).
+  constexpr size_t kColumnsPerChunk = 1024;
+  parallel_for_each_index((dirty_.size() + kColumnsPerChunk - 1) / kColumnsPerChunk, [&](size_t k) {
+    for (size_t i = k * kColumnsPerChunk; i < std::min(dirty_.size(), (k + 1) * kColumnsPerChunk); ++i)
+      collapse(pool_[size_t(dirty_[i].first)], dirty_[i].second, cam_pos);
+  });
   int x0 = INT32_MAX, y0 = INT32_MAX, x1 = INT32_MIN, y1 = INT32_MIN;
   for (const auto& [ti, c] : dirty_) {
-    Tile& t = pool_[size_t(ti)];
-    collapse(t, c, cam_pos);
+    const Tile& t = pool_[size_t(ti)];
     const int ix = t.tx * TC + c % TC, iy = t.ty * TC + c / TC;
     x0 = std::min(x0, ix), x1 = std::max(x1, ix), y0 = std::min(y0, iy), y1 = std::max(y1, iy);
   }
@@ -231,7 +236,7 @@ void TerrainMap::collapse(Tile& t, int c, const cv::Vec3d& cam) {
   };
   const double floor_z = t.z0 - opt_.band_below_m;
   double n = 0, s = 0, ss = 0;
-  int top = -1;
+  int top = -1, low = -1;
   uint32_t latest = 0;
   for (int iz = 0; iz < nz_; ++iz) {
     const Voxel& v = col[iz];
@@ -239,14 +244,16 @@ void TerrainMap::collapse(Tile& t, int c, const cv::Vec3d& cam) {
     const double zb = floor_z + iz * vz;
     n += v.n, s += v.n * zb + v.sz, ss += v.n * zb * zb + 2 * zb * v.sz + v.szz;
     top = iz, latest = std::max(latest, v.last_frame);
+    if (low < 0) low = iz;
   }
   if (top < 0) {
-    cell.elev = cell.var = NAN, cell.count = 0, cell.obs_frame = -1;
+    cell.elev = cell.var = cell.bottom = NAN, cell.count = 0, cell.obs_frame = -1;
     return;
   }
   double tn = col[top].n, ts = col[top].n * (floor_z + top * vz) + col[top].sz;
   if (top > 0 && valid(col[top - 1])) tn += col[top - 1].n, ts += col[top - 1].n * (floor_z + (top - 1) * vz) + col[top - 1].sz;
   cell.elev = float(ts / tn);
+  cell.bottom = float(floor_z + low * vz + col[low].sz / col[low].n);
   cell.var = float(std::max(0.0, ss / n - (s / n) * (s / n)));
   cell.count = float(n);
   cell.obs_frame = int32_t(latest);
@@ -265,7 +272,7 @@ void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, 
   raw_ = view(0, sz, CV_32FC1), count_ = view(1, sz, CV_32FC1), age_ = view(2, sz, CV_32FC1);
   filtered_ = view(3, sz, CV_32FC1), slope_ = view(4, sz, CV_32FC1), rough_ = view(5, sz, CV_32FC1);
   step_ = view(6, sz, CV_32FC1), cls_ = view(7, sz, CV_8UC1), local_min_ = view(8, sz, CV_32FC1);
-  frame_neg_ = view(9, inner.size(), CV_32FC1);
+  frame_neg_ = view(9, inner.size(), CV_32FC1), bottom_ = view(14, sz, CV_32FC1);
   filter_scratch_.w = view(10, sz, CV_64FC1), filter_scratch_.we = view(11, sz, CV_64FC1);
   filter_scratch_.row_w = view(12, sz, CV_64FC1), filter_scratch_.row_we = view(13, sz, CV_64FC1);
   const double now = times_[frame_];
@@ -273,13 +280,14 @@ void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, 
     float* e = raw_.ptr<float>(r);
     float* n = count_.ptr<float>(r);
     float* a = age_.ptr<float>(r);
+    float* b = bottom_.ptr<float>(r);
     for (int c = 0; c < sz.width; ++c) {
       const Cell* cell = cell_at(win.x + c, win.y + r);
       if (!cell || cell->obs_frame < 0) {
-        e[c] = NAN, n[c] = 0, a[c] = 0;
+        e[c] = NAN, n[c] = 0, a[c] = 0, b[c] = NAN;
         continue;
       }
-      e[c] = cell->elev, n[c] = cell->count, a[c] = float(now - frame_time(cell->obs_frame));
+      e[c] = cell->elev, n[c] = cell->count, a[c] = float(now - frame_time(cell->obs_frame)), b[c] = cell->bottom;
     }
   }
   age_weighted_filter(raw_, count_, age_, opt_.filter, filtered_, filter_scratch_);
@@ -303,7 +311,7 @@ void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, 
   view.camera_z = cam_pos[2];
   view.az_min = az0 + lo, view.az_max = az0 + hi;
   view.max_range_m = opt_.max_range_m;
-  negative_obstacles(filtered_(inner), cls_(inner), res, view, opt_.negative, frame_neg_, negative_scratch_);
+  negative_obstacles(filtered_(inner), bottom_(inner), cls_(inner), res, view, opt_.negative, frame_neg_, negative_scratch_);
   // Write back the inner region.
   for (int r = 0; r < inner.height; ++r)
     for (int c = 0; c < inner.width; ++c) {
@@ -314,10 +322,11 @@ void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, 
       cell->slope = slope_.at<float>(wr, wcol), cell->rough = rough_.at<float>(wr, wcol);
       cell->step = step_.at<float>(wr, wcol);
       const float ev = frame_neg_.at<float>(r, c);
-      if (std::isfinite(cell->filtered)) cell->neg_step = NAN;  // observed: no hidden drop here
-      else if (!std::isnan(ev)) cell->neg_step = ev;           // new evidence replaces the old
+      // New evidence replaces the old; an observed cell keeps none of its own
+      // (only a far-wall cell of this frame's obstacle has some).
+      if (!std::isnan(ev) || std::isfinite(cell->filtered)) cell->neg_step = ev;
       uint8_t cls = cls_.at<uint8_t>(wr, wcol);
-      if (cls == uint8_t(TerrainClass::unknown) && cell->neg_step >= opt_.negative.min_step_m)
+      if (cls != uint8_t(TerrainClass::positive_obstacle) && cell->neg_step >= opt_.negative.min_step_m)
         cls = uint8_t(TerrainClass::negative_obstacle);
       cell->cls = cls;
       st.negative_cells += ev > 0;

@@ -31,7 +31,8 @@
 // Collapse: elevation = mean height of the points of the top valid voxel and,
 // when valid, the voxel under it (a surface rarely lies within one voxel);
 // variance = of the heights of the points of every valid voxel; count = their
-// points; observation time = the latest frame of a valid voxel.
+// points; bottom = mean height of the lowest valid voxel (the negative-obstacle
+// step's far-wall test); observation time = the latest frame of a valid voxel.
 //
 // Per frame, over the dirty cells' bounding box plus margins (terrain_filter,
 // terrain_negative): the age-weighted running-sum filter of elevations, the
@@ -105,6 +106,8 @@ struct TerrainOptions {
       Meta("Negative obstacle: smallest angular width as seen by the camera").in("deg").range(0, 180));
     v("negative_suppress_m", negative.suppress_m,
       Meta("Negative obstacle: no gap starting within this distance behind a positive obstacle on the ray").in("m").range(0, 1e4));
+    v("negative_level_tol_m", negative.level_tol_m,
+      Meta("Negative obstacle: the cells before and after a gap this close in height are one level (no step-down shadow)").in("m").range(0, 10));
   }
   // Every violation "<prefix><key> = <value>: <why>" (ranges above, min < max
   // range, band a whole number of voxels up to 4096, pool at most 4 GiB).
@@ -150,7 +153,7 @@ class TerrainMap {
   struct Cell {
     uint32_t frames = 0, last_frame = 0;
     float expected = 0;  // sum over observed frames of the ground-plane expected count
-    float elev = NAN, var = NAN, count = 0;
+    float elev = NAN, var = NAN, count = 0, bottom = NAN;  // bottom: mean height of the lowest valid voxel
     int32_t obs_frame = -1;  // latest frame of a valid voxel
     float filtered = NAN, slope = NAN, rough = NAN, step = NAN, neg_step = NAN;
     uint8_t cls = 0;
@@ -185,7 +188,7 @@ class TerrainMap {
   // Dense per-frame window buffers (reused: no page faults per frame).
   cv::Mat view(int buffer, cv::Size size, int type);  // a header over grow-only buffer `buffer`
   std::vector<std::vector<double>> bufs_;
-  cv::Mat raw_, count_, age_, filtered_, slope_, rough_, step_, cls_, local_min_, frame_neg_;
+  cv::Mat raw_, count_, age_, filtered_, slope_, rough_, step_, cls_, local_min_, frame_neg_, bottom_;
   TerrainFilterScratch filter_scratch_;
   NegativeScratch negative_scratch_;
 };

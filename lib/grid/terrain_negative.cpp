@@ -48,9 +48,10 @@ struct UnionFind {
 
 }  // namespace
 
-size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& cls, double res, const NegativeView& v,
+size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& bottom, const cv::Mat& cls, double res, const NegativeView& v,
                           const NegativeObstacleOptions& o, cv::Mat& evidence, NegativeScratch& s) {
   CV_Assert(elev.type() == CV_32FC1 && cls.type() == CV_8UC1 && elev.size() == cls.size());
+  CV_Assert(bottom.type() == CV_32FC1 && bottom.size() == elev.size());
   evidence.create(elev.size(), CV_32FC1);
   evidence.setTo(cv::Scalar(NAN));
   const double fov = v.az_max - v.az_min;
@@ -76,8 +77,12 @@ size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& cls, double res, c
         if (ray.has_a && ray.gap_start >= 0 && ray.gap_start - ray.last_positive > o.suppress_m) {
           const double zs = v.camera_z + (ray.za - v.camera_z) * te / ray.da;
           const float step = float(z - zs);
-          const bool candidate = te - ray.gap_start >= o.min_gap_m && step >= o.min_step_m;
-          s.gaps.push_back({az, ray.gap_start, float(te), step, level, candidate});
+          const double d_star = ray.za - z > o.level_tol_m && ray.za < v.camera_z
+                                    ? ray.da * (v.camera_z - z) / (v.camera_z - ray.za) : double(ray.gap_start);
+          const float t0 = float(std::max(double(ray.gap_start), d_star));
+          const bool wall = double(z) - bottom.at<float>(r, c) >= 0.5 * step;
+          const bool candidate = te - t0 >= o.min_gap_m && step >= o.min_step_m;
+          s.gaps.push_back({az, ray.gap_start, t0, float(wall ? tx : te), step, level, candidate, wall});
         }
         ray.gap_start = -1;
         ray.has_a = true;
@@ -120,10 +125,12 @@ size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& cls, double res, c
   for (size_t i = 0; i < m; ++i) {
     const auto& g = s.gaps[i];
     const size_t root = size_t(uf.find(int(i)));
-    const float value = g.candidate && az_hi[root] - az_lo[root] >= min_span ? g.step : 0.f;
-    walk(v.origin, std::cos(g.az), std::sin(g.az), g.t0, g.t1, res, [&](int r, int c, double, double) {
-      // Gap cells only (the walk's ends may touch A or B by rounding).
-      if (!inside(r, c) || std::isfinite(elev.at<float>(r, c))) return;
+    const bool accepted = g.candidate && az_hi[root] - az_lo[root] >= min_span;
+    walk(v.origin, std::cos(g.az), std::sin(g.az), g.t_gap, g.t1, res, [&](int r, int c, double, double tx) {
+      // Gap cells (and B when it is the far wall); the walk's ends may touch A or
+      // B by rounding.
+      if (!inside(r, c) || (std::isfinite(elev.at<float>(r, c)) && !(accepted && g.wall && tx > g.t1 - 1e-6))) return;
+      const float value = accepted && tx > g.t0 ? g.step : 0.f;
       float& e = evidence.at<float>(r, c);
       if (!(e >= value)) e = value;  // NaN compares false
     });

@@ -11,7 +11,14 @@
 // zB - zs: about the depth the camera would have seen for a ditch, about 0 for
 // the shadow behind a drop-off or an obstacle, where the line of sight reaches
 // the ground at B.
-// A gap is a candidate when its length along the ray is at least min_gap_m, its
+// When B is lower than A by more than level_tol_m (a step down), only the part
+// of the gap beyond d* = dA (zc - zB) / (zc - zA), where the line of sight has
+// dropped to zB, can hold a drop: before it the hidden terrain may be ground at
+// B's level in the shadow of A's edge. (Within level_tol_m A and B are one
+// level: d* would be very sensitive to their noise at grazing angles.)
+// B itself belongs to the obstacle when its lowest points reach at least half
+// way from zB down to zs (B holds the far wall, seen down to the line of sight).
+// A gap is a candidate when its part beyond d* is at least min_gap_m long, its
 // step bound at least min_step_m, and the ray did not pass over a positive
 // obstacle within suppress_m before the gap (the shadow of a rock is not a ditch).
 // Candidates of neighbouring rays (azimuths within 1.5 ray spacings) whose
@@ -34,10 +41,11 @@
 namespace noctua::grid {
 
 struct NegativeObstacleOptions {
-  double min_step_m = 0.08;   // smallest step bound of a negative obstacle
+  double min_step_m = 0.02;   // smallest step bound of a negative obstacle (a bound: grazing views prove little depth)
   double min_gap_m = 0.2;     // shortest gap along a ray
   double min_span_deg = 5;    // smallest azimuth span as seen by the camera
   double suppress_m = 1.0;    // no gap starting this close behind a positive obstacle
+  double level_tol_m = 0.06;  // A and B this close in height are one ground level
 };
 
 // Where the camera is, relative to the window: `origin` in metres from the
@@ -58,19 +66,19 @@ struct NegativeScratch {
   };
   struct Gap {
     double az;
-    float t0, t1, step;
+    float t_gap, t0, t1, step;  // gap start, part beyond d*, end (B's exit when B is the far wall)
     int level;
-    bool candidate;
+    bool candidate, wall;
   };
   std::vector<Ray> rays, next;
   std::vector<Gap> gaps;
   std::vector<int> parent, order;
 };
 
-// elevation CV_32FC1 (NaN unknown), classes CV_8UC1 (TerrainClass) of one window
-// of cell edge `resolution_m`. Writes `evidence` (CV_32FC1, as above); returns the
+// elevation CV_32FC1 (NaN unknown), bottom CV_32FC1 (each cell's lowest point
+// height), classes CV_8UC1 (TerrainClass) of one window of cell edge `resolution_m`. Writes `evidence` (CV_32FC1, as above); returns the
 // number of cells with a positive step bound.
-size_t negative_obstacles(const cv::Mat& elevation, const cv::Mat& classes, double resolution_m,
+size_t negative_obstacles(const cv::Mat& elevation, const cv::Mat& bottom, const cv::Mat& classes, double resolution_m,
                           const NegativeView& view, const NegativeObstacleOptions& options, cv::Mat& evidence,
                           NegativeScratch& scratch);
 

@@ -29,3 +29,9 @@ noctua_add_test(calibrate_online_synth_cli_test SOURCES cli_helpers.cpp calibrat
                 LIBS noctua_io noctua_calib LABELS slow)
 add_dependencies(calibrate_online_synth_cli_test noctua-synth noctua-calibrate)
 target_compile_definitions(calibrate_online_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-grid terrain on noctua-synth's nir-trail, scored on its ground-truth grid.
+# Renders 30 frames of the half rig once (~40 s CPU): slow.
+noctua_add_test(terrain_synth_cli_test SOURCES cli_helpers.cpp terrain_synth_cli_test.cpp LIBS noctua_io LABELS slow)
+add_dependencies(terrain_synth_cli_test noctua-grid noctua-synth)
+target_compile_definitions(terrain_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
+                           NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -94,3 +94,26 @@ inline Scene road_scene(int width = 640, int height = 512) {
 }
 
 }  // namespace noctua::grid_test
+
+namespace noctua::grid_test {
+
+// The same world seen by a walking robot's rig (nir-trail's `half`: 1.1 m high,
+// pitched 15 degrees down, fx = 400 px at 512 px, B = 0.5 m): the terrain map's
+// benchmark frame (most pixels on the ground within 12 m).
+inline Scene trail_scene(int width = 512, int height = 384) {
+  Scene s;
+  const double fx = 400.0 * width / 512.0, B = 0.5;
+  s.cam = stereo::StereoGeometry{fx, fx, (width - 1) / 2.0, (height - 1) / 2.0, B, 0};
+  s.world_from_camera = road_camera_pose(15);
+  s.world_from_camera.t = {0, 0, 1.1};
+  s.disparity.create(height, width, CV_32FC1);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const cv::Vec3d dc((u - s.cam.cx) / fx, (v - s.cam.cy) / fx, 1);
+      const double t = first_hit(s.world_from_camera.t, s.world_from_camera.R * dc);
+      s.disparity.at<float>(v, u) = std::isfinite(t) && t < 1e4 ? float(fx * B / t) : std::numeric_limits<float>::quiet_NaN();
+    }
+  return s;
+}
+
+}  // namespace noctua::grid_test

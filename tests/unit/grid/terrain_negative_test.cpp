@@ -36,7 +36,7 @@ struct World {
   cv::Mat run(const NegativeObstacleOptions& o = {}) {
     cv::Mat ev;
     NegativeScratch s;
-    negative_obstacles(elev, cls, kRes, view, o, ev, s);
+    negative_obstacles(elev, elev, cls, kRes, view, o, ev, s);
     return ev;
   }
 };
