@@ -225,13 +225,12 @@ void TerrainMap::collapse(Tile& t, int c, const cv::Vec3d& cam) {
   const double hgt = std::max(cam[2] - t.z0, 0.1);  // camera height over the tile's ground
   const double r = std::max(std::sqrt((gx - cam[0]) * (gx - cam[0]) + (gy - cam[1]) * (gy - cam[1]) + hgt * hgt), 0.1);
   cell.expected += float(res * res * fx_fy_ * hgt / (r * r * r));
-  const double mean_expected = cell.expected / double(cell.frames);
   const double now = times_[frame_];
   const Voxel* col = t.vox.data() + size_t(c) * size_t(nz_);
   auto valid = [&](const Voxel& v) {
     if (v.n == 0) return false;
     if (!opt_.outlier_rejection) return true;
-    if (double(v.n) < opt_.support_fraction * mean_expected * v.frames) return false;
+    if (double(v.n) < opt_.support_fraction * double(cell.expected)) return false;
     return !(now - frame_time(int32_t(v.last_frame)) > opt_.stale_s && v.frames < opt_.persist_fraction * cell.frames);
   };
   const double floor_z = t.z0 - opt_.band_below_m;

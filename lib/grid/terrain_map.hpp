@@ -19,12 +19,14 @@
 // gets a point is dirty; once per frame the dirty columns are collapsed.
 //
 // Valid voxels (terrain.outlier_rejection on; off: every voxel with a point):
-//  - stereo-error support: count >= support_fraction * E * voxel frames, E = the
-//    column's mean expected count per frame. The expected count of a cell of edge
-//    a at range r seen from height h on a flat ground plane is the cell area over
-//    one pixel's ground footprint, (r / fx) (r / fy) (r / h):
-//    E = a^2 fx fy h / r^3. Spikes (a few mismatched pixels) fall short of it;
-//    real surfaces give about E (ground) or more (surfaces facing the camera).
+//  - stereo-error support: count >= support_fraction * sum of E over the frames
+//    in which the column got points. The expected count of a cell of edge a at
+//    range r seen from height h on a flat ground plane is the cell area over one
+//    pixel's ground footprint, (r / fx) (r / fy) (r / h): E = a^2 fx fy h / r^3.
+//    Spikes (a few mismatched pixels, or a patch matched wrongly in a few
+//    frames) fall short of it; real surfaces give about E every frame (ground)
+//    or more (surfaces facing the camera). Summing over the column's frames,
+//    not the voxel's, is what rejects a wrong patch that recurs for a few frames.
 //  - temporal: invalid when the column was observed more than stale_s after the
 //    voxel last was and the voxel was seen in fewer than persist_fraction of the
 //    column's frames (a moving object passed; the ground under it is seen since).
