@@ -161,7 +161,7 @@ std::pair<double, double> display_range(const std::string& name, const cv::Mat& 
 cv::Mat classes_preview(const cv::Mat& cls) {
   const cv::Vec3b colour[5] = {{0, 0, 0}, {150, 150, 150}, {220, 40, 40}, {40, 80, 230}, {40, 200, 60}};
   const char* names[5] = {"unknown", "ground", "positive", "negative", "vegetation"};
-  const int scale = std::max(1, 480 / std::max(1, cls.cols)), w = std::max(cls.cols * scale, 400);
+  const int scale = std::max(1, (480 + cls.cols - 1) / std::max(1, cls.cols)), w = std::max(cls.cols * scale, 400);
   cv::Mat img(cls.rows * scale + 24, w, CV_8UC3, cv::Scalar(255, 255, 255));
   for (int r = 0; r < cls.rows; ++r)
     for (int c = 0; c < cls.cols; ++c) {
@@ -246,9 +246,12 @@ int run_terrain(int argc, char** argv) {
                                   {"encoding", {{"type", "float"}, {"units", l.unit}, {"invalid", "nan"}}},
                                   {"provenance", prov}});
     const auto [lo, hi] = display_range(l.name, m);
-    cv::Mat flipped;
+    // Looking down (y up), cells enlarged to at least 480 px across so the legend's labels fit.
+    cv::Mat flipped, shown;
     cv::flip(m, flipped, 0);
-    io::write_image(path(png), viz::colorize_with_legend(flipped, lo, hi, l.unit));
+    const int scale = std::max(1, (480 + m.cols - 1) / std::max(1, m.cols));
+    cv::resize(flipped, shown, {}, scale, scale, cv::INTER_NEAREST);
+    io::write_image(path(png), viz::colorize_with_legend(shown, lo, hi, l.unit));
     io::write_sidecar(path(png), {{"kind", std::string("terrain_preview_") + l.name}, {"grid", frame_block},
                                   {"colour_map", "turbo"}, {"range", {lo, hi}}, {"units", l.unit},
                                   {"orientation", "looking down: x to the right, y up; black = unknown"},
