@@ -7,6 +7,8 @@
 // (issue 7): under 10 ms per frame on 2 cores (LS3 reported 19 ms).
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
 #include <cstdlib>
 
 #include "bench_table.hpp"
@@ -44,6 +46,34 @@ BENCHMARK(BM_TerrainUpdate)
     ->Iterations(30)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
+
+// Process CPU time (user + system) per frame, one thread: what a frame costs on
+// an idle core, which the wall-clock medians above cannot show on a loaded machine.
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+void BM_TerrainUpdateCpu(benchmark::State& state) {
+  static const noctua::grid_test::Scene s = noctua::grid_test::trail_scene(512, 384);
+  noctua::grid::TerrainMap terrain(noctua::grid::TerrainOptions{});
+  double t = 0;
+  noctua::run_with_threads(1, [&] { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t); });
+  double total = 0;
+  for (auto _ : state) {
+    t += 0.1;
+    const double c0 = cpu_seconds();
+    noctua::run_with_threads(1, [&] { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t); });
+    const double c = cpu_seconds() - c0;
+    total += c;
+    state.SetIterationTime(c);
+  }
+  // The table's terrain_ms column: mean CPU ms per frame (no reference in this row).
+  state.counters["terrain_ms"] = 1000 * total / double(state.iterations());
+}
+
+BENCHMARK(BM_TerrainUpdateCpu)->Iterations(40)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
