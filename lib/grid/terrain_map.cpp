@@ -67,7 +67,7 @@ TerrainMap::TerrainMap(const TerrainOptions& o) : opt_(o) {
   times_.push_back(0);
 }
 
-int TerrainMap::tile_for(int tx, int ty, TerrainFrameStats& st) {
+int TerrainMap::tile_for(int tx, int ty, double ground_z, TerrainFrameStats& st) {
   const auto it = index_.find(key(tx, ty));
   if (it != index_.end()) return it->second;
   int pick = -1;
@@ -91,7 +91,7 @@ int TerrainMap::tile_for(int tx, int ty, TerrainFrameStats& st) {
     std::fill(t.cells.begin(), t.cells.end(), Cell{});
     ++st.tiles_recycled;
   }
-  t.used = true, t.tx = tx, t.ty = ty, t.z0 = opt_.band_below_m;  // z0 set by the caller
+  t.used = true, t.tx = tx, t.ty = ty, t.z0 = ground_z;
   index_[key(tx, ty)] = pick;
   return pick;
 }
@@ -165,14 +165,9 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
     const int ix = int(std::floor(p[0] / res)), iy = int(std::floor(p[1] / res));
     const int tx = floor_div(ix, TC), ty = floor_div(iy, TC);
     if (tx != last_tx || ty != last_ty) {
-      const bool fresh = index_.find(key(tx, ty)) == index_.end();
-      last_tile = tile_for(tx, ty, st);
+      last_tile = tile_for(tx, ty, ground_z, st);
       last_tx = tx, last_ty = ty;
-      if (last_tile >= 0) {
-        Tile& t = pool_[size_t(last_tile)];
-        if (fresh) t.z0 = ground_z;
-        t.touched_frame = frame_;
-      }
+      if (last_tile >= 0) pool_[size_t(last_tile)].touched_frame = frame_;
     }
     if (last_tile < 0) {
       ++st.dropped_pool;

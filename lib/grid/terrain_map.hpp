@@ -169,7 +169,9 @@ class TerrainMap {
     std::vector<Cell> cells;
   };
   static int64_t key(int tx, int ty) { return (int64_t(tx) << 32) ^ int64_t(uint32_t(ty)); }
-  int tile_for(int tx, int ty, TerrainFrameStats& st);
+  // The pool index of tile (tx, ty), taken from the pool (z0 = ground_z) when
+  // new; -1 when every tile is in use by this frame.
+  int tile_for(int tx, int ty, double ground_z, TerrainFrameStats& st);
   const Cell* cell_at(int ix, int iy) const;
   Cell* cell_at(int ix, int iy);
   void collapse(Tile& tile, int c, const cv::Vec3d& cam_pos);
