@@ -21,6 +21,7 @@
 #include "io/sidecar.hpp"
 #include "poses.hpp"
 #include "query.hpp"
+#include "terrain.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -196,6 +197,7 @@ int run_occupancy(int argc, char** argv) {
 int run(int argc, char** argv) {
   const std::string sub = argc > 1 ? argv[1] : "";
   if (sub == "occupancy") return run_occupancy(argc - 1, argv + 1);
+  if (sub == "terrain") return grid_tool::run_terrain(argc - 1, argv + 1);
   if (sub == "ins-to-tum") return grid_tool::run_ins_to_tum(argc - 1, argv + 1);
   if (sub == "query") return grid_tool::run_query(argc - 1, argv + 1);
   if (sub == "--version") return run_occupancy(argc, argv);
@@ -204,11 +206,12 @@ int run(int argc, char** argv) {
                  "Usage: noctua-grid SUBCOMMAND [OPTIONS]\n\n"
                  "Subcommands:\n"
                  "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n"
-                 "  ins-to-tum  KITTI/Karlsruhe INS text to TUM poses of the left camera (for occupancy --poses)\n"
-                 "  query       max step height and worst class along a path on a terrain map\n";
+                 "  terrain     2.5D terrain layers (elevation, slope, steps, negative obstacles) and classes\n"
+                 "  query       max step height and worst class along a path on a terrain map\n"
+                 "  ins-to-tum  KITTI/Karlsruhe INS text to TUM poses of the left camera (for occupancy --poses)\n";
     return sub.empty() ? 2 : 0;
   }
-  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy, ins-to-tum, query");
+  throw_usage("noctua-grid", "", "subcommand", sub, "unknown; available: occupancy, terrain, query, ins-to-tum");
 }
 
 }  // namespace
