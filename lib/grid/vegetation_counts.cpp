@@ -15,6 +15,24 @@ void VegetationCounts::reset(const CellWindow& w) {
   discontinuities.setTo(0);
 }
 
+void crop_counts(const VegetationCounts& from, const CellWindow& to, VegetationCounts& out) {
+  const CellWindow& f = from.window;
+  const double dc = (to.x0 - f.x0) / f.resolution, dr = (to.y0 - f.y0) / f.resolution;
+  if (std::abs(to.resolution - f.resolution) > 1e-9 * f.resolution || std::abs(dc - std::round(dc)) > 1e-6 ||
+      std::abs(dr - std::round(dr)) > 1e-6)
+    throw_usage("vegetation", "", "window", std::to_string(to.x0) + "," + std::to_string(to.y0),
+                "the windows' cells do not line up (same resolution and an integer cell offset needed)");
+  out.reset(to);
+  const int c0 = int(std::lround(dc)), r0 = int(std::lround(dr));
+  // The overlap in `to`'s cells.
+  const int ca = std::max(0, -c0), cb = std::min(to.cols, f.cols - c0);
+  const int ra = std::max(0, -r0), rb = std::min(to.rows, f.rows - r0);
+  if (ca >= cb || ra >= rb) return;
+  const cv::Rect src(ca + c0, ra + r0, cb - ca, rb - ra), dst(ca, ra, cb - ca, rb - ra);
+  from.points(src).copyTo(out.points(dst));
+  from.discontinuities(src).copyTo(out.discontinuities(dst));
+}
+
 size_t accumulate_vegetation(const cv::Mat& labels, const cv::Mat& disparity, const stereo::StereoGeometry& g,
                              const Rigid& world_from_camera, VegetationCounts& counts) {
   const char* stage = "vegetation";

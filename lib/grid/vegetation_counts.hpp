@@ -21,6 +21,13 @@ struct VegetationCounts {
   void reset(const CellWindow& w);
 };
 
+// The counts over window `to` (cells outside `from` count zero): what a tool
+// needs when it accumulates over a window fixed before the first frame (the
+// poses' reach) and classifies over the map's window found after the last.
+// Both windows must have the same resolution and cell boundaries (an integer
+// cell offset); throws a usage Error otherwise.
+void crop_counts(const VegetationCounts& from, const CellWindow& to, VegetationCounts& out);
+
 // Adds one frame: every pixel whose label is not `none` is back-projected from
 // its disparity (Z = fx B / (d + doffs), X = (u - cx) Z / fx, Y = (v - cy) Z / fy,
 // camera frame), moved into the map with world_from_camera, and counted in the

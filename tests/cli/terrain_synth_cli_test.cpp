@@ -8,6 +8,8 @@
 //    cell ground while the cameras see the stems);
 //  - negative-obstacle recall >= 90 % over the ditch's ground-truth cells, and
 //    < 1 % of all ground-truth ground cells marked negative;
+//  - sparse vegetation vs solid obstacles (the classes the map derives from the
+//    manifest's left images): F1 >= 0.8 over the cells both grids call obstacles;
 //  - the RMSE with outlier rejection and age weighting off (printed beside);
 //  - the same files for 1 and 2 threads.
 // The trail is walked from x = 3 m for 30 frames (the scene's last 3 m: the
@@ -28,6 +30,10 @@ struct Scores {
   double rmse = 0;
   size_t scored = 0, candidates = 0;
   size_t ditch = 0, ditch_found = 0, ground = 0, ground_negative = 0;
+  // Obstacle cells both grids call obstacles (positive or vegetation): vegetation
+  // as vegetation (tp), solid as vegetation (fp), vegetation as solid (fn).
+  size_t veg_tp = 0, veg_fp = 0, veg_fn = 0, veg_tn = 0;
+  double f1_vegetation() const { return 2.0 * veg_tp / double(std::max<size_t>(1, 2 * veg_tp + veg_fp + veg_fn)); }
 };
 
 struct Trail {
@@ -78,6 +84,8 @@ Scores score(const std::string& out) {
       const int k = gc.at<uint8_t>(r, c), mk = mc.at<uint8_t>(r, c);
       if (k == 3) ++s.ditch, s.ditch_found += mk == 3;
       if (k == 1) ++s.ground, s.ground_negative += mk == 3;
+      if ((k == 2 || k == 4) && (mk == 2 || mk == 4))
+        ++(k == 4 ? (mk == 4 ? s.veg_tp : s.veg_fn) : (mk == 4 ? s.veg_fp : s.veg_tn));
       double d = 1e9;
       for (const auto& p : trail().cameras) d = std::min(d, std::hypot(x - p.x, y - p.y));
       const float g = ge.at<float>(r, c), e = me.at<float>(r, c);
@@ -106,11 +114,15 @@ TEST(cli_test_terrain_synth, ElevationNegativeObstaclesAndDeterminism) {
               "%zu/%zu = %.3f; ground marked negative %zu/%zu = %.4f\n",
               s.rmse, s.scored, s.candidates, s.ditch_found, s.ditch, double(s.ditch_found) / double(s.ditch),
               s.ground_negative, s.ground, double(s.ground_negative) / double(s.ground));
+  std::printf("vegetation vs solid over %zu obstacle cells: tp %zu fp %zu fn %zu tn %zu, F1 vegetation %.3f\n",
+              s.veg_tp + s.veg_fp + s.veg_fn + s.veg_tn, s.veg_tp, s.veg_fp, s.veg_fn, s.veg_tn, s.f1_vegetation());
   // Candidates include cells behind the start and beside the view that no frame saw.
   EXPECT_GT(s.scored, 2000u);
   EXPECT_LT(s.rmse, 0.05);
   EXPECT_GE(double(s.ditch_found), 0.9 * double(s.ditch));
   EXPECT_LT(double(s.ground_negative), 0.01 * double(s.ground));
+  EXPECT_GT(s.veg_tp + s.veg_fn, 30u);
+  EXPECT_GE(s.f1_vegetation(), 0.8);
 
   auto off = terrain_args(dir / "off");
   off.insert(off.end(), {"--set", "terrain.outlier_rejection=false", "--set", "terrain.age_weighting=false"});

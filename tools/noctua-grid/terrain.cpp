@@ -13,6 +13,9 @@
 #include "app/tool.hpp"
 #include "core/parallel.hpp"
 #include "grid/terrain_map.hpp"
+#include "grid/vegetation_classifier.hpp"
+#include "grid/vegetation_counts.hpp"
+#include "grid/vegetation_pixels.hpp"
 #include "io/atomic_file.hpp"
 #include "io/disparity_codec.hpp"
 #include "io/image_io.hpp"
@@ -20,6 +23,7 @@
 #include "io/manifest.hpp"
 #include "io/pose_json.hpp"
 #include "io/sidecar.hpp"
+#include "stereo/pyramid.hpp"
 #include "viz/colorize.hpp"
 
 namespace fs = std::filesystem;
@@ -61,8 +65,14 @@ void declare_terrain(app::Tool& tool) {
   opt({"window.y_min", OptionType::kDouble, -20.0, "m", "Output window lower y"});
   opt({"window.y_max", OptionType::kDouble, 20.0, "m", "Output window upper y"});
   declare_options(tool.options(), "terrain.", grid::TerrainOptions{});
+  opt({"vegetation.enable", OptionType::kBool, true, "",
+       "Sparse-vegetation classes from the manifest's left images (lib/grid/vegetation_*)"});
+  declare_options(tool.options(), "vegetation.", grid::VegetationPixelOptions{});
+  declare_options(tool.options(), "vegetation.", grid::VegetationClassOptions{});
   tool.validator([](const OptionSet& o) {
     auto v = load_options<grid::TerrainOptions>(o, "terrain.").violations();
+    for (auto&& x : load_options<grid::VegetationPixelOptions>(o, "vegetation.").violations()) v.push_back(x);
+    for (auto&& x : load_options<grid::VegetationClassOptions>(o, "vegetation.").violations()) v.push_back(x);
     if (!o.get_bool("window.auto")) {
       for (const char* a : {"x", "y"}) {
         const std::string lo = std::string("window.") + a + "_min", hi = std::string("window.") + a + "_max";
@@ -85,7 +95,7 @@ void declare_terrain(app::Tool& tool) {
 }
 
 struct TerrainFrame {
-  std::string id, disparity;
+  std::string id, disparity, left;
   double t = 0, ground_z = 0;
   Rigid world_from_camera;
 };
@@ -109,7 +119,8 @@ std::vector<TerrainFrame> frames_from_manifest(const OptionSet& o) {
     if (!out.empty() && t < out.back().t)
       throw_usage(kStage, m, "frames[" + std::to_string(i) + "].t", std::to_string(t), "frame times must not decrease");
     out.push_back({seq.frames[i].id,
-                   (fs::path(o.get_string("input")) / (seq.frames[i].id + o.get_string("input_suffix"))).string(), t,
+                   (fs::path(o.get_string("input")) / (seq.frames[i].id + o.get_string("input_suffix"))).string(),
+                   seq.frames[i].left, t,
                    world_from_rig.t[2], world_from_rig * rig_from_cam});
   }
   return out;
@@ -177,6 +188,41 @@ cv::Mat classes_preview(const cv::Mat& cls) {
   return img;
 }
 
+// The frame's rectified left image at the disparity's size (a disparity at
+// pyramid level L is 2^L times smaller: the image is reduced as the matcher's
+// pyramid does) and its white level (the sidecar's encoding.bits, else the
+// type's full scale).
+std::pair<cv::Mat, double> read_left(const TerrainFrame& f, cv::Size disparity_size) {
+  if (f.left.empty() || !io::file_exists(f.left))
+    throw_usage(kStage, f.left.empty() ? f.id : f.left, "vegetation.enable", "true",
+                "the vegetation classes need the frame's left image (or --set vegetation.enable=false)");
+  cv::Mat left = io::read_image(f.left);
+  if (left.channels() != 1) throw_usage(kStage, f.left, "left", std::to_string(left.channels()) + " channels", "expected grey");
+  for (int level = 1; level <= 3 && left.size() != disparity_size && left.cols >= 2 * disparity_size.width; ++level)
+    left = stereo::pyramid_level(left, 1);
+  if (left.size() != disparity_size)
+    throw_usage(kStage, f.left, "left", std::to_string(left.cols) + "x" + std::to_string(left.rows),
+                "no pyramid level of the left image matches the disparity's size");
+  int bits = left.depth() == CV_8U ? 8 : 16;
+  if (auto side = io::read_sidecar(f.left); side && side->contains("encoding")) bits = (*side)["encoding"].value("bits", bits);
+  return {left, std::ldexp(1.0, bits) - 1};
+}
+
+// Where vegetation points can land: the cameras' xy extent grown by the labelling
+// range, on the terrain's cell boundaries (so it crops into any map window).
+grid::CellWindow vegetation_reach(const std::vector<TerrainFrame>& frames, double range_m, double res) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& f : frames) {
+    x0 = std::min(x0, f.world_from_camera.t[0]), x1 = std::max(x1, f.world_from_camera.t[0]);
+    y0 = std::min(y0, f.world_from_camera.t[1]), y1 = std::max(y1, f.world_from_camera.t[1]);
+  }
+  grid::CellWindow w;
+  w.resolution = res;
+  const double c0 = std::floor((x0 - range_m) / res), r0 = std::floor((y0 - range_m) / res);
+  w.x0 = c0 * res, w.y0 = r0 * res;
+  w.cols = int(std::ceil((x1 + range_m) / res) - c0), w.rows = int(std::ceil((y1 + range_m) / res) - r0);
+  return w;
+}
 }  // namespace
 
 int run_terrain(int argc, char** argv) {
@@ -200,20 +246,36 @@ int run_terrain(int argc, char** argv) {
   const std::vector<TerrainFrame> frames = frames_from_manifest(o);
   const auto opt = load_options<grid::TerrainOptions>(o, "terrain.");
   grid::TerrainMap map(opt);
+  const bool vegetation = o.get_bool("vegetation.enable");
+  const auto veg_px = load_options<grid::VegetationPixelOptions>(o, "vegetation.");
+  grid::VegetationCounts veg_counts;
+  if (vegetation) veg_counts.reset(vegetation_reach(frames, veg_px.max_range_m, opt.resolution_m));
+  cv::Mat texture, labels;  // reused frame after frame
   json per_frame = json::array();
   std::vector<std::string> inputs{o.get_string("manifest")};
-  double update_ms = 0;
+  double update_ms = 0, vegetation_ms = 0;
   for (const TerrainFrame& f : frames) {
     const auto [disp, cam] = read_frame(f);
+    std::pair<cv::Mat, double> left;
+    if (vegetation) left = read_left(f, disp.size()), inputs.push_back(f.left);
     const auto a = clock::now();
     grid::TerrainFrameStats st;
     run_with_threads(tool.threads(), [&] { st = map.insert_disparity(disp, cam, f.world_from_camera, f.ground_z, f.t); });
-    const double ms = std::chrono::duration<double, std::milli>(clock::now() - a).count();
-    update_ms += ms;
+    const auto b = clock::now();
+    if (vegetation) {
+      run_with_threads(tool.threads(), [&] {
+        grid::label_vegetation_pixels(left.first, left.second, disp, cam, veg_px, texture, labels);
+      });
+      grid::accumulate_vegetation(labels, disp, cam, f.world_from_camera, veg_counts);
+    }
+    const double ms = std::chrono::duration<double, std::milli>(b - a).count();
+    const double veg_ms = std::chrono::duration<double, std::milli>(clock::now() - b).count();
+    update_ms += ms, vegetation_ms += veg_ms;
     per_frame.push_back({{"id", f.id}, {"points", st.points}, {"out_of_band", st.out_of_band},
                          {"dropped_pool", st.dropped_pool}, {"dirty_cells", st.dirty_cells},
                          {"tiles_in_use", st.tiles_in_use}, {"tiles_recycled", st.tiles_recycled},
-                         {"negative_cells", st.negative_cells}, {"update_ms", ms}});
+                         {"negative_cells", st.negative_cells}, {"update_ms", ms},
+                         {"vegetation_ms", vegetation ? json(veg_ms) : json()}});
     inputs.push_back(f.disparity);
     tool.log().info("frame " + f.id + ": " + std::to_string(st.points) + " points, " + std::to_string(st.dirty_cells) +
                     " cells updated");
@@ -229,7 +291,16 @@ int run_terrain(int argc, char** argv) {
     win.rows = int(std::ceil(o.get_double("window.y_max") / res - 1e-9) - y0);
   }
   if (win.cols <= 0 || win.rows <= 0) throw_runtime(kStage, o.get_string("manifest"), "no cell of the map was observed");
-  const grid::TerrainLayers L = map.layers(win);
+  grid::TerrainLayers L = map.layers(win);
+  json veg_stats;
+  if (vegetation) {
+    grid::VegetationCounts in_window;
+    grid::VegetationScratch scratch;
+    grid::crop_counts(veg_counts, win, in_window);
+    const auto v = grid::classify_vegetation(in_window, load_options<grid::VegetationClassOptions>(o, "vegetation."), L, scratch);
+    veg_stats = {{"obstacle_cells", v.obstacle_cells}, {"vegetation_cells", v.vegetation_cells},
+                 {"ms_total", vegetation_ms}, {"ms_per_frame", vegetation_ms / double(frames.size())}};
+  }
   auto path = [&](const std::string& f) { return (fs::path(out) / f).string(); };
   const json prov = app::provenance(tool, options, hash, inputs, started,
                                     std::chrono::duration<double>(clock::now() - t0).count());
@@ -272,7 +343,8 @@ int run_terrain(int argc, char** argv) {
                                                   {"provenance", prov}});
   layers["classes"] = "classes.png";
   const json stats{{"frames", frames.size()}, {"update_ms_total", update_ms},
-                   {"update_ms_per_frame", update_ms / double(frames.size())}, {"classes", class_counts}};
+                   {"update_ms_per_frame", update_ms / double(frames.size())}, {"classes", class_counts},
+                   {"vegetation", veg_stats}};
   const json mapj{{"kind", "terrain_map"}, {"schema", io::kSidecarSchema}, {"window", window}, {"grid", frame_block},
                   {"layers", layers}, {"stats", stats}, {"frames", per_frame}, {"provenance", prov}};
   io::write_text_atomic(path("map.json"), mapj.dump(2) + "\n");  // last: marks the map complete

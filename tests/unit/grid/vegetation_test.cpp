@@ -191,6 +191,26 @@ struct Layers {
   TerrainClass at(int r, int c) const { return TerrainClass(l.classes.at<uint8_t>(r, c)); }
 };
 
+TEST(VegetationCounts, CropCopiesTheOverlapAndZeroesTheRest) {
+  VegetationCounts from;
+  from.reset({1.0, 2.0, 0.5, 4, 3});  // x 1..3, y 2..3.5
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) from.points.at<int32_t>(r, c) = 10 * r + c, from.discontinuities.at<int32_t>(r, c) = r;
+  VegetationCounts out;
+  crop_counts(from, {1.5, 1.5, 0.5, 3, 3}, out);  // one column right, one row down
+  ASSERT_EQ(out.points.size(), cv::Size(3, 3));
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(out.points.at<int32_t>(0, c), 0);  // below `from`
+  EXPECT_EQ(out.points.at<int32_t>(1, 0), 1);   // from (0, 1)
+  EXPECT_EQ(out.points.at<int32_t>(2, 2), 13);  // from (1, 3)
+  EXPECT_EQ(out.discontinuities.at<int32_t>(2, 2), 1);
+  VegetationCounts far;
+  crop_counts(from, {20.0, 20.0, 0.5, 2, 2}, far);
+  EXPECT_EQ(cv::countNonZero(far.points), 0);
+  for (const CellWindow& bad : {CellWindow{1.25, 2.0, 0.5, 2, 2}, CellWindow{1.0, 2.0, 0.25, 2, 2}})  // offset, resolution
+    EXPECT_TRUE(test::contains(test::error_message([&] { crop_counts(from, bad, out); }, ExitCode::kUsage),
+                               "do not line up"));
+}
+
 TEST(VegetationClassifier, RelabelsObstaclesWithManyDiscontinuitiesAsVegetation) {
   Layers x;
   const VegetationSummary s = classify_vegetation(x.counts, VegetationClassOptions{}, x.l, x.scratch);
