@@ -5,4 +5,4 @@ add_library(noctua_app STATIC
   progress.cpp
   provenance.cpp
   tool.cpp)
-target_link_libraries(noctua_app PUBLIC noctua_io noctua_core CLI11::CLI11)
+target_link_libraries(noctua_app PUBLIC noctua_io noctua_core PRIVATE CLI11::CLI11)

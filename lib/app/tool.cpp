@@ -1,5 +1,6 @@
 #include "app/tool.hpp"
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "core/version.hpp"

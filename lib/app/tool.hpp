@@ -7,10 +7,15 @@
 // Shared flags: --config FILE, --set KEY=VALUE (repeatable), --print-config,
 // --version, --help, and the run options threads, progress, log-level, log-json,
 // overwrite, resume, shard (also settable from a config file).
-#include <CLI/CLI.hpp>
+//
+// CLI11 stays inside tool.cpp: its header-only build costs every includer
+// about 5 s of CPU (parse plus its namespace-scope validators), and nothing in
+// this interface needs it.
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/log.hpp"
