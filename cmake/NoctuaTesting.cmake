@@ -6,10 +6,15 @@
 # LABELS slow: left out of the sanitizer pass of scripts/test.sh (whole-dataset runs).
 function(noctua_add_test name)
   cmake_parse_arguments(T "GUARDED" "" "SOURCES;LIBS;LABELS" ${ARGN})
-  if(T_GUARDED)
-    list(APPEND T_SOURCES ${CMAKE_SOURCE_DIR}/tests/support/test_guard.cpp)
-  endif()
   add_executable(${name} ${T_SOURCES})
+  if(T_GUARDED)
+    # Compiled once (an object library) rather than once per test executable.
+    if(NOT TARGET noctua_test_guard)
+      add_library(noctua_test_guard OBJECT ${CMAKE_SOURCE_DIR}/tests/support/test_guard.cpp)
+      target_link_libraries(noctua_test_guard PRIVATE GTest::gtest)
+    endif()
+    target_link_libraries(${name} PRIVATE noctua_test_guard)
+  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE

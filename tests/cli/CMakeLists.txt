@@ -1,31 +1,35 @@
-noctua_add_test(cli_test SOURCES cli_helpers.cpp disparity_cli_test.cpp evaluate_cli_test.cpp filter_cli_test.cpp
+# cli_helpers.cpp, shared by every CLI test executable, is compiled once.
+add_library(cli_helpers OBJECT cli_helpers.cpp)
+target_link_libraries(cli_helpers PUBLIC noctua_io GTest::gtest)
+target_compile_definitions(cli_helpers PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+noctua_add_test(cli_test SOURCES disparity_cli_test.cpp evaluate_cli_test.cpp filter_cli_test.cpp
                 resume_cli_test.cpp synth_cli_test.cpp synth_raw_cli_test.cpp calibrate_cli_test.cpp rectify_cli_test.cpp
-                LIBS noctua_io noctua_calib)
+                LIBS cli_helpers noctua_io noctua_calib)
 add_dependencies(cli_test noctua-disparity noctua-evaluate noctua-filter noctua-synth noctua-calibrate noctua-rectify)
 # The calibrate / rectify tests share the synthetic rig of the calib unit tests.
 target_include_directories(cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # noctua-rig has its own executable so that it builds and runs without the stereo tools.
-noctua_add_test(rig_cli_test SOURCES cli_helpers.cpp rig_cli_test.cpp LIBS noctua_io)
+noctua_add_test(rig_cli_test SOURCES rig_cli_test.cpp LIBS cli_helpers noctua_io)
 add_dependencies(rig_cli_test noctua-rig)
 target_compile_definitions(rig_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # The filters on a rendered noctua-synth scene (lwir-road), scored on its ground truth.
 # Each test renders the scene again (~10 s each on a loaded machine): slow.
-noctua_add_test(filter_synth_cli_test SOURCES cli_helpers.cpp filter_synth_cli_test.cpp LIBS noctua_io LABELS slow)
+noctua_add_test(filter_synth_cli_test SOURCES filter_synth_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)
 add_dependencies(filter_synth_cli_test noctua-synth noctua-disparity noctua-filter noctua-evaluate)
 target_compile_definitions(filter_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # noctua-grid has its own executable: it needs only noctua-synth and itself.
-noctua_add_test(grid_cli_test SOURCES cli_helpers.cpp grid_cli_test.cpp LIBS noctua_io)
+noctua_add_test(grid_cli_test SOURCES grid_cli_test.cpp LIBS cli_helpers noctua_io)
 add_dependencies(grid_cli_test noctua-grid noctua-synth)
 target_compile_definitions(grid_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # noctua-calibrate --online.input: its own executable, so that it needs only noctua-calibrate.
-noctua_add_test(calibrate_online_cli_test SOURCES cli_helpers.cpp calibrate_online_cli_test.cpp LIBS noctua_io noctua_calib)
+noctua_add_test(calibrate_online_cli_test SOURCES calibrate_online_cli_test.cpp LIBS cli_helpers noctua_io noctua_calib)
 add_dependencies(calibrate_online_cli_test noctua-calibrate)
 target_include_directories(calibrate_online_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(calibrate_online_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # noctua-calibrate --online.input on noctua-synth raw rigs (turned right camera). It renders
 # 3 rigs x 6 frames once (~16 s CPU) and runs the tool 3 times: slow on the shared machine.
-noctua_add_test(calibrate_online_synth_cli_test SOURCES cli_helpers.cpp calibrate_online_synth_cli_test.cpp
-                LIBS noctua_io noctua_calib LABELS slow)
+noctua_add_test(calibrate_online_synth_cli_test SOURCES calibrate_online_synth_cli_test.cpp
+                LIBS cli_helpers noctua_io noctua_calib LABELS slow)
 add_dependencies(calibrate_online_synth_cli_test noctua-synth noctua-calibrate)
 target_compile_definitions(calibrate_online_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
