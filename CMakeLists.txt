@@ -22,6 +22,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initi
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(NoctuaDeps)
 include(NoctuaVersion)
+include(NoctuaPch)
 
 enable_testing()
 include(NoctuaTesting)
@@ -42,3 +43,5 @@ add_subdirectory(lib/app)
 add_subdirectory(tools)
 option(NOCTUA_BENCH "Build the Google Benchmark executables" ON)
 add_subdirectory(tests)
+# After every target exists: gives each one the shared precompiled headers.
+noctua_enable_pch()
