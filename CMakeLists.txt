@@ -16,6 +16,13 @@ if(NOCTUA_SANITIZE)
   add_compile_options(-fsanitize=${NOCTUA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${NOCTUA_SANITIZE})
 endif()
+# lld (Debian package lld) links in a fraction of GNU ld's time: noctua-rectify
+# 0.04 s instead of 0.75 s of CPU, for some 35 executables per build. GNU ld otherwise.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld NOCTUA_HAVE_LLD)
+if(NOCTUA_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+endif()
 # nlohmann-json trips GCC 12 false positives (maybe-uninitialized).
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers -Wno-maybe-uninitialized)
 

@@ -5,6 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   g++ cmake ninja-build pkg-config git
+  lld                      # fast linker (CMake falls back to GNU ld without it)
   libopencv-dev            # OpenCV 4.6: matchers, calibration, drawing
   libopencv-contrib-dev    # OpenCV contrib: aruco (ChArUco calibration targets)
   libopenimageio-dev       # image files: PNG/TIFF/PNM/JPEG/EXR/PFM
