@@ -19,6 +19,7 @@
 #include "io/point_cloud.hpp"
 #include "io/pose_json.hpp"
 #include "io/sidecar.hpp"
+#include "map_inputs.hpp"
 #include "poses.hpp"
 #include "query.hpp"
 #include "terrain.hpp"
@@ -84,32 +85,6 @@ std::vector<FrameInput> frames_from_manifest(const OptionSet& o) {
   return out;
 }
 
-// The disparity and its camera model (from the sidecar; values for this image).
-std::pair<cv::Mat, stereo::StereoGeometry> read_frame(const FrameInput& f) {
-  if (!io::file_exists(f.disparity)) throw_usage(kStage, f.disparity, "input", f.disparity, "not found");
-  cv::Mat d = io::read_disparity(f.disparity);
-  const auto side = io::read_sidecar(f.disparity);
-  if (!side || !side->contains("camera") || (*side)["camera"].is_null())
-    throw_usage(kStage, io::sidecar_path(f.disparity), "camera", "missing", "the map needs the disparity's camera model");
-  const auto c = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(f.disparity));
-  if (c.width != d.cols || c.height != d.rows)
-    throw_usage(kStage, io::sidecar_path(f.disparity), "camera.width", std::to_string(c.width),
-                "camera is " + std::to_string(c.width) + "x" + std::to_string(c.height) + " but the disparity is " +
-                    std::to_string(d.cols) + "x" + std::to_string(d.rows));
-  return {d, stereo::StereoGeometry{c.fx, c.fy, c.cx, c.cy, c.baseline_m, c.doffs}};
-}
-
-bool map_is_current(const std::string& out, const std::string& hash) {
-  for (const char* f : kOutputs)
-    if (!io::file_exists((fs::path(out) / f).string())) return false;
-  try {
-    const json m = io::read_json_file((fs::path(out) / "map.json").string());
-    return m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash;
-  } catch (const Error&) {
-    return false;
-  }
-}
-
 int run_occupancy(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
   app::Tool tool(kStage, "3D occupancy map (log-odds, stereo inverse sensor model, DDA ray casting) and costmap");
@@ -120,7 +95,7 @@ int run_occupancy(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
-  if (tool.resume() && map_is_current(out, hash)) {
+  if (tool.resume() && grid_tool::map_is_current(out, {std::begin(kOutputs), std::end(kOutputs)}, hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;
   }
@@ -136,7 +111,7 @@ int run_occupancy(int argc, char** argv) {
   if (!o.get_string("poses").empty()) inputs.push_back(o.get_string("poses"));
   double insert_ms = 0;
   for (const FrameInput& f : frames) {
-    const auto [disp, cam] = read_frame(f);
+    const auto [disp, cam] = grid_tool::read_disparity_with_camera(kStage, f.disparity);
     const auto a = clock::now();
     grid::FrameStats st;
     run_with_threads(tool.threads(), [&] { st = map.insert_disparity(disp, cam, f.world_from_camera); });

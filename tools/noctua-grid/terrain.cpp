@@ -25,6 +25,7 @@
 #include "io/sidecar.hpp"
 #include "stereo/pyramid.hpp"
 #include "viz/colorize.hpp"
+#include "map_inputs.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -126,31 +127,6 @@ std::vector<TerrainFrame> frames_from_manifest(const OptionSet& o) {
   return out;
 }
 
-std::pair<cv::Mat, stereo::StereoGeometry> read_frame(const TerrainFrame& f) {
-  if (!io::file_exists(f.disparity)) throw_usage(kStage, f.disparity, "input", f.disparity, "not found");
-  cv::Mat d = io::read_disparity(f.disparity);
-  const auto side = io::read_sidecar(f.disparity);
-  if (!side || !side->contains("camera") || (*side)["camera"].is_null())
-    throw_usage(kStage, io::sidecar_path(f.disparity), "camera", "missing", "the map needs the disparity's camera model");
-  const auto c = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(f.disparity));
-  if (c.width != d.cols || c.height != d.rows)
-    throw_usage(kStage, io::sidecar_path(f.disparity), "camera.width", std::to_string(c.width),
-                "camera is " + std::to_string(c.width) + "x" + std::to_string(c.height) + " but the disparity is " +
-                    std::to_string(d.cols) + "x" + std::to_string(d.rows));
-  return {d, stereo::StereoGeometry{c.fx, c.fy, c.cx, c.cy, c.baseline_m, c.doffs}};
-}
-
-bool map_is_current(const std::string& out, const std::string& hash) {
-  for (const auto& f : output_files())
-    if (!io::file_exists((fs::path(out) / f).string())) return false;
-  try {
-    const json m = io::read_json_file((fs::path(out) / "map.json").string());
-    return m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash;
-  } catch (const Error&) {
-    return false;
-  }
-}
-
 // Display range of a layer: fixed for bounded quantities, else the data's.
 std::pair<double, double> display_range(const std::string& name, const cv::Mat& m) {
   double lo = 0, hi = 0;
@@ -235,7 +211,7 @@ int run_terrain(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
-  if (tool.resume() && map_is_current(out, hash)) {
+  if (tool.resume() && map_is_current(out, output_files(), hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;
   }
@@ -255,7 +231,7 @@ int run_terrain(int argc, char** argv) {
   std::vector<std::string> inputs{o.get_string("manifest")};
   double update_ms = 0, vegetation_ms = 0;
   for (const TerrainFrame& f : frames) {
-    const auto [disp, cam] = read_frame(f);
+    const auto [disp, cam] = read_disparity_with_camera(kStage, f.disparity);
     std::pair<cv::Mat, double> left;
     if (vegetation) left = read_left(f, disp.size()), inputs.push_back(f.left);
     const auto a = clock::now();

@@ -1,0 +1,42 @@
+#include "map_inputs.hpp"
+
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+#include "io/disparity_codec.hpp"
+#include "io/image_io.hpp"
+#include "io/json_file.hpp"
+#include "io/sidecar.hpp"
+
+namespace fs = std::filesystem;
+
+namespace noctua::grid_tool {
+
+std::pair<cv::Mat, stereo::StereoGeometry> read_disparity_with_camera(const std::string& stage,
+                                                                      const std::string& path) {
+  if (!io::file_exists(path)) throw_usage(stage, path, "input", path, "not found");
+  cv::Mat d = io::read_disparity(path);
+  const auto side = io::read_sidecar(path);
+  if (!side || !side->contains("camera") || (*side)["camera"].is_null())
+    throw_usage(stage, io::sidecar_path(path), "camera", "missing", "the map needs the disparity's camera model");
+  const auto c = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(path));
+  if (c.width != d.cols || c.height != d.rows)
+    throw_usage(stage, io::sidecar_path(path), "camera.width", std::to_string(c.width),
+                "camera is " + std::to_string(c.width) + "x" + std::to_string(c.height) + " but the disparity is " +
+                    std::to_string(d.cols) + "x" + std::to_string(d.rows));
+  return {d, stereo::StereoGeometry{c.fx, c.fy, c.cx, c.cy, c.baseline_m, c.doffs}};
+}
+
+bool map_is_current(const std::string& out, const std::vector<std::string>& files, const std::string& hash) {
+  for (const auto& f : files)
+    if (!io::file_exists((fs::path(out) / f).string())) return false;
+  try {
+    const nlohmann::json m = io::read_json_file((fs::path(out) / "map.json").string());
+    return m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+}  // namespace noctua::grid_tool

@@ -1,0 +1,24 @@
+#pragma once
+// What noctua-grid's map subcommands (occupancy, terrain) share: reading a
+// frame's disparity with its camera model, and the --resume check of a map
+// directory.
+#include <opencv2/core.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "stereo/range.hpp"
+
+namespace noctua::grid_tool {
+
+// The disparity at `path` (float, NaN invalid) and its camera model from the
+// sidecar's `camera` block (values for this image, any pyramid level). A missing
+// file or block, or a camera of another size, is a usage Error naming the file.
+std::pair<cv::Mat, stereo::StereoGeometry> read_disparity_with_camera(const std::string& stage,
+                                                                      const std::string& path);
+
+// True when every one of `files` exists in `out` and its map.json records the
+// options hash `hash` (the map was made by the same options).
+bool map_is_current(const std::string& out, const std::vector<std::string>& files, const std::string& hash);
+
+}  // namespace noctua::grid_tool
