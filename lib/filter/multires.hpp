@@ -18,7 +18,10 @@ namespace noctua::filter {
 
 struct MultiresOptions {
   std::string mode = "mask";  // mask | preserve
-  double max_diff_px = 2.0;   // tolerance in the fine level's pixels [px]
+  // Tolerance in the fine level's pixels [px]. 1.5, not 2: on lwir-road's
+  // container wall (repeated texture) 2 px removes 81 % of the phantoms, 1.5 px
+  // 96 %, at 86-87 % of the correct wall pixels kept either way (README).
+  double max_diff_px = 1.5;
 
   template <class V>
   void visit(V& v) {

@@ -160,7 +160,7 @@ PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::M
     std::stable_sort(hits.begin(), hits.end(),
                      [](const PathCell& x, const PathCell& y) { return x.distance_m < y.distance_m; });
     for (const PathCell& h : hits)
-      if (seen.insert((int64_t(h.row) << 32) ^ int64_t(uint32_t(h.col))).second) out.cells.push_back(h);
+      if (seen.insert(int64_t(uint64_t(uint32_t(h.row)) << 32 | uint32_t(h.col))).second) out.cells.push_back(h);
     along += len;
   }
   out.length_m = along * w.resolution;

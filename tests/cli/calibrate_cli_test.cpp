@@ -23,7 +23,7 @@ void write_board_pairs(const std::string& dir) {
     cv::Rodrigues(r, Rl);
     cv::Vec3d rr;
     cv::Rodrigues(rig.R * Rl, rr);
-    char id[8];
+    char id[16];
     std::snprintf(id, sizeof id, "%02d", i++);
     write_file(dir + "/left/.keep", "");
     write_file(dir + "/right/.keep", "");

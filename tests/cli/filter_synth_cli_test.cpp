@@ -16,7 +16,7 @@
 //    speckles take their surroundings); with a region minimum for the near side
 //    (min_region_px) the whole-image figure is asserted and the removal share
 //    printed (about half; see the README).
-//  - multires (mask and preserve, max_diff_px 1.5): the same on the container
+//  - multires (mask and preserve, defaults: max_diff_px 1.5): the same on the container
 //    wall (all its pixels), at L0.
 #include <gtest/gtest.h>
 
@@ -159,8 +159,8 @@ TEST_F(FilterOnLwirRoad, StreamerWithARegionMinimumSparesTheSurroundingsOfSpeckl
 }
 
 TEST_F(FilterOnLwirRoad, MultiresRemovesPhantomsBehindTheRepeatedTexture) {
-  const Share m = run_chain("multires-mask", {"--chain", "multires", "--multires.mode", "mask", "--multires.max_diff_px", "1.5"}, kWall);
-  const Share p = run_chain("multires-preserve", {"--chain", "multires", "--multires.mode", "preserve", "--multires.max_diff_px", "1.5"}, kWall);
+  const Share m = run_chain("multires-mask", {"--chain", "multires", "--multires.mode", "mask"}, kWall);
+  const Share p = run_chain("multires-preserve", {"--chain", "multires", "--multires.mode", "preserve"}, kWall);
   ASSERT_GT(m.behind, 100);
   EXPECT_GE(m.removed_percent(), 90.0);
   EXPECT_GE(m.kept_percent(), 80.0);

@@ -59,7 +59,9 @@ TEST(CalibSlowData, ThermalHeatedBoard) {
   EXPECT_GE(found, 10) << "thermal frames with all 54 corners, of 16";
   for (const auto& v : views)
     for (const auto& p : {v.left, v.right})
-      if (p) EXPECT_EQ(p->image.size(), 54u);
+      if (p) {
+        EXPECT_EQ(p->image.size(), 54u);
+      }
   Calibration c = calibrate_stereo(views, size, CalibOptions{});
   EXPECT_LT(c.rms_px, 0.6);
   EXPECT_LT(c.epipolar_mean_px, 0.4);

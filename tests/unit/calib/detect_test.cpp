@@ -111,8 +111,9 @@ TEST(Detect, ChArUcoPartialViewReportsIdsOfVisibleCorners) {
   // the ones at the cut lost half their pattern and may be biased.
   for (size_t k = 0; k < part.ids.size(); ++k) {
     EXPECT_LT(expect(part.ids[k]).x, partial.cols * 2 / 3) << "a hidden corner was reported";
-    if (expect(part.ids[k]).x < partial.cols * 2 / 3 - 60)
+    if (expect(part.ids[k]).x < partial.cols * 2 / 3 - 60) {
       EXPECT_LT(cv::norm(part.points[k] - expect(part.ids[k])), 0.2) << "corner id " << part.ids[k];
+    }
   }
 }
 
