@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -22,33 +23,46 @@ std::string str(double v) {
   return s.str();
 }
 
+// Column sums are integers for 8/16-bit input (exact, and vectorisable) and
+// double for float input; a row is added or taken away without residue either
+// way (integer values below 2^17 are exact in double).
 template <class T>
-void add_row_differences(const cv::Mat& image, int y, double sign, std::vector<double>& col) {
+using ColumnSum = std::conditional_t<std::is_integral_v<T>, int32_t, double>;
+
+template <class T>
+void add_row_differences(const cv::Mat& image, int y, bool add, std::vector<ColumnSum<T>>& col) {
   const T* p = image.ptr<T>(y);
-  // Values are integers below 2^17 for 8/16-bit input, so these sums are exact
-  // in double and adding then subtracting a row leaves no residue.
-  for (int x = 0; x + 1 < image.cols; ++x) col[x] += sign * std::abs(double(p[x + 1]) - double(p[x]));
+  const int n = image.cols - 1;
+  ColumnSum<T>* c = col.data();
+  if (add)
+    for (int x = 0; x < n; ++x) c[x] += ColumnSum<T>(std::abs(ColumnSum<T>(p[x + 1]) - ColumnSum<T>(p[x])));
+  else
+    for (int x = 0; x < n; ++x) c[x] -= ColumnSum<T>(std::abs(ColumnSum<T>(p[x + 1]) - ColumnSum<T>(p[x])));
 }
 
 template <class T>
 void texture_rows(const cv::Mat& image, double scale, int ww, int wh, int y0, int y1, cv::Mat& out) {
   const int W = image.cols, H = image.rows, hw = ww / 2, hh = wh / 2;
-  std::vector<double> col(W, 0.0);  // per column: sum of the differences of the window's rows
+  // Per column: sum of the differences of the window's rows (a per-thread
+  // buffer reused across chunks and frames).
+  thread_local std::vector<ColumnSum<T>> col;
+  col.assign(size_t(W), ColumnSum<T>(0));
   // Rows y0 - hh - 1 .. y0 + hh - 1: the first step below adds y0 + hh and takes
   // y0 - hh - 1 away again, leaving row y0's window.
-  for (int y = std::max(0, y0 - hh - 1); y < std::min(H, y0 + hh); ++y) add_row_differences<T>(image, y, 1, col);
+  for (int y = std::max(0, y0 - hh - 1); y < std::min(H, y0 + hh); ++y) add_row_differences<T>(image, y, true, col);
   for (int y = y0; y < y1; ++y) {
-    if (y + hh < H) add_row_differences<T>(image, y + hh, 1, col);
-    if (y - hh - 1 >= 0) add_row_differences<T>(image, y - hh - 1, -1, col);
+    if (y + hh < H) add_row_differences<T>(image, y + hh, true, col);
+    if (y - hh - 1 >= 0) add_row_differences<T>(image, y - hh - 1, false, col);
     const int rows = std::min(H - 1, y + hh) - std::max(0, y - hh) + 1;
     float* o = out.ptr<float>(y);
-    double s = 0;
-    for (int x = 0; x < std::min(W, hw); ++x) s += col[x];
+    // int64 / double running sum over the window's columns: exact, as before.
+    std::conditional_t<std::is_integral_v<T>, int64_t, double> s = 0;
+    for (int x = 0; x < std::min(W, hw); ++x) s += col[size_t(x)];
     for (int x = 0; x < W; ++x) {
-      if (x + hw < W) s += col[x + hw];
-      if (x - hw - 1 >= 0) s -= col[x - hw - 1];
+      if (x + hw < W) s += col[size_t(x + hw)];
+      if (x - hw - 1 >= 0) s -= col[size_t(x - hw - 1)];
       const int cols = std::min(W - 1, x + hw) - std::max(0, x - hw) + 1;
-      o[x] = float(s * scale / double(rows * cols));
+      o[x] = float(double(s) * scale / double(rows * cols));
     }
   }
 }
@@ -119,9 +133,10 @@ void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::M
     const int h0 = std::max(0, y0 - r), h1 = std::min(H, y1 + r);
     // Horizontal minima of rows h0..h1-1 (a per-thread buffer, reused across
     // chunks and frames: no page faults per frame).
-    thread_local std::vector<float> hmin, row;
+    thread_local std::vector<float> hmin, row, vmin;
     hmin.resize(size_t(h1 - h0) * size_t(W));
     row.resize(size_t(W));
+    vmin.resize(size_t(W));
     for (int y = h0; y < h1; ++y) {
       const float* d = disparity.ptr<float>(y);
       const float* t = texture.ptr<float>(y);
@@ -129,31 +144,35 @@ void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::M
         const double s = double(d[x]) + g.doffs;
         row[size_t(x)] = s > 0 ? float(s) : t[x] >= hole_texture ? -1.0f : inf;  // NaN compares false
       }
+      // Minimum over [x - r, x + r] clipped: one shifted pass per offset, no
+      // per-pixel bounds (vectorisable; min is exact, so any order gives the same).
       float* m = hmin.data() + size_t(y - h0) * size_t(W);
-      for (int x = 0; x < W; ++x) {
-        float v = inf;
-        for (int u = std::max(0, x - r); u <= std::min(W - 1, x + r); ++u) v = std::min(v, row[size_t(u)]);
-        m[x] = v;
+      const float* q = row.data();
+      std::copy(q, q + W, m);
+      for (int k = 1; k <= r && k < W; ++k) {
+        for (int x = k; x < W; ++x) m[x] = std::min(m[x], q[x - k]);
+        for (int x = 0; x + k < W; ++x) m[x] = std::min(m[x], q[x + k]);
       }
     }
+    const double keep = 1 - o.min_jump;
     for (int y = y0; y < y1; ++y) {
       const float* t = texture.ptr<float>(y);
       const float* d = disparity.ptr<float>(y);
       uint8_t* l = labels.ptr<uint8_t>(y);
       const int v0 = std::max(0, y - r) - h0, v1 = std::min(H - 1, y + r) - h0;
+      float* cm = vmin.data();
+      std::copy(hmin.data() + size_t(v0) * size_t(W), hmin.data() + size_t(v0 + 1) * size_t(W), cm);
+      for (int v = v0 + 1; v <= v1; ++v) {
+        const float* m = hmin.data() + size_t(v) * size_t(W);
+        for (int x = 0; x < W; ++x) cm[x] = std::min(cm[x], m[x]);
+      }
+      // Branch-free labels: none (no point within range), point, textured, discontinuity.
       for (int x = 0; x < W; ++x) {
         const double s = double(d[x]) + g.doffs;
-        if (!(s > 0) || !(fb / s <= o.max_range_m)) {
-          l[x] = uint8_t(PixelLabel::none);
-          continue;
-        }
-        if (!(t[x] >= o.min_texture)) {
-          l[x] = uint8_t(PixelLabel::point);
-          continue;
-        }
-        float m = inf;
-        for (int v = v0; v <= v1; ++v) m = std::min(m, hmin[size_t(v) * size_t(W) + size_t(x)]);
-        l[x] = uint8_t(double(m) <= s * (1 - o.min_jump) ? PixelLabel::discontinuity : PixelLabel::textured);
+        const int in = (s > 0) & (fb / s <= o.max_range_m);
+        const int tex = double(t[x]) >= o.min_texture ? 1 : 0;  // NaN: untextured
+        const int jump = double(cm[x]) <= s * keep ? 1 : 0;
+        l[x] = uint8_t(in * (1 + tex * (1 + jump)));
       }
     }
   });
