@@ -158,13 +158,16 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
   const int TC = opt_.tile_cells;
   const double res = opt_.resolution_m, vz = opt_.voxel_height_m;
   dirty_.clear();
-  int last_tx = INT32_MIN, last_ty = INT32_MIN, last_tile = -1;
+  // Start outside any tile reachable from int cells (the first point looks its tile up).
+  int last_tx = INT32_MIN / (2 * TC), last_ty = INT32_MIN / (2 * TC), last_tile = -1;
   for (const cv::Vec4f& p : points_) {
     if (p[3] == 0) continue;
     ++st.points;
     const int ix = int(std::floor(p[0] / res)), iy = int(std::floor(p[1] / res));
-    const int tx = floor_div(ix, TC), ty = floor_div(iy, TC);
-    if (tx != last_tx || ty != last_ty) {
+    // Neighbouring pixels mostly stay in the last point's tile: test that
+    // before dividing (two integer divisions per point were a tenth of the loop).
+    if (unsigned(ix) - unsigned(last_tx * TC) >= unsigned(TC) || unsigned(iy) - unsigned(last_ty * TC) >= unsigned(TC)) {
+      const int tx = floor_div(ix, TC), ty = floor_div(iy, TC);
       last_tile = tile_for(tx, ty, ground_z, st);
       last_tx = tx, last_ty = ty;
       if (last_tile >= 0) pool_[size_t(last_tile)].touched_frame = frame_;
@@ -180,7 +183,7 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
       ++st.out_of_band;
       continue;
     }
-    const int c = (iy - ty * TC) * TC + (ix - tx * TC);
+    const int c = (iy - last_ty * TC) * TC + (ix - last_tx * TC);
     Cell& cell = t.cells[size_t(c)];
     if (cell.last_frame != frame_) {
       cell.last_frame = frame_, ++cell.frames;
