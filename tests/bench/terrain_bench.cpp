@@ -1,42 +1,75 @@
-// Terrain map update (elevation + classes, negative obstacles included) of one
-// 512x384 frame (grid_scene's trail_scene: a walking rig's view of flat ground
-// with boxes and a wall, every pixel a point), paired in each iteration with the
-// 3D occupancy insertion of the same frame (OccupancyMap, 0.1 m, 20 m: the other
-// map noctua-grid builds) as the same-process reference. The frame is inserted
-// again each iteration into the same map: the steady per-frame cost. Target
-// (issue 7): under 10 ms per frame on 2 cores (LS3 reported 19 ms).
+// The per-frame map update of one 512x384 frame: the terrain insertion
+// (elevation + classes, negative obstacles included) plus the sparse-vegetation
+// step noctua-grid terrain runs with it (label_vegetation_pixels on the left
+// image, accumulate_vegetation into the counts), paired in each iteration with
+// the 3D occupancy insertion of the same frame (OccupancyMap, 0.1 m, 20 m: the
+// other map noctua-grid builds) as the same-process reference. The frame is
+// grid_scene's trail_scene (a walking rig's view of flat ground with boxes and a
+// wall, every pixel a point); the left image is bench_support's random texture
+// (every pixel textured: the labelling's full cost). The frame is inserted again
+// each iteration into the same map: the steady per-frame cost. Target (issue 7):
+// under 10 ms per frame on 2 cores (LS3 reported 19 ms).
 #include <benchmark/benchmark.h>
 
 #include <sys/resource.h>
 
+#include <cstdio>
 #include <cstdlib>
 
+#include "bench_support.hpp"
 #include "bench_table.hpp"
 #include "core/parallel.hpp"
 #include "grid/occupancy.hpp"
 #include "grid/terrain_map.hpp"
+#include "grid/vegetation_counts.hpp"
+#include "grid/vegetation_pixels.hpp"
 #include "grid_scene.hpp"
 
 namespace {
 
-const noctua::bench::TableColumns kColumns{"occupancy_ms", "terrain_ms", "occupancy_over_terrain"};
+const noctua::bench::TableColumns kColumns{"occupancy_ms", "update_ms", "occupancy_over_update"};
 constexpr double kAbsoluteTargetMs = 10;
-double g_two_thread_ms = -1;
+double g_two_thread_ms = -1, g_cpu_terrain_ms = -1, g_cpu_vegetation_ms = -1;
+
+// One frame's update state: the terrain map, the vegetation counts over the
+// camera's reach (max range 8 m ahead, at the map's resolution) and the reused
+// label buffers, as noctua-grid terrain holds them.
+struct Update {
+  const noctua::grid_test::Scene& s;
+  const cv::Mat& left;
+  noctua::grid::TerrainMap terrain{noctua::grid::TerrainOptions{}};
+  noctua::grid::VegetationPixelOptions vo;
+  noctua::grid::VegetationCounts counts;
+  cv::Mat texture, labels;
+  double t = 0;
+  Update(const noctua::grid_test::Scene& scene, const cv::Mat& l) : s(scene), left(l) {
+    counts.reset(noctua::grid::CellWindow{-1, -9, 0.1, 100, 180});
+  }
+  void terrain_step() { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t), t += 0.1; }
+  void vegetation_step() {
+    noctua::grid::label_vegetation_pixels(left, 255, s.disparity, s.cam, vo, texture, labels);
+    noctua::grid::accumulate_vegetation(labels, s.disparity, s.cam, s.world_from_camera, counts);
+  }
+};
+
+const noctua::grid_test::Scene& scene() {
+  static const noctua::grid_test::Scene s = noctua::grid_test::trail_scene(512, 384);
+  return s;
+}
+const cv::Mat& left_image() {
+  static const cv::Mat l = noctua::bench::textured_pair(512, 384, 128).left;
+  return l;
+}
 
 void BM_TerrainUpdate(benchmark::State& state) {
   const int threads = int(state.range(2));
-  static const noctua::grid_test::Scene s = noctua::grid_test::trail_scene(512, 384);
   noctua::grid::OccupancyMap occ(noctua::grid::OccupancyOptions{});
-  noctua::grid::TerrainMap terrain(noctua::grid::TerrainOptions{});
-  double t = 0;
+  Update up(scene(), left_image());
   noctua::bench::paired_medians(
       state, kColumns,
-      [&] { noctua::run_with_threads(threads, [&] { occ.insert_disparity(s.disparity, s.cam, s.world_from_camera); }); },
-      [&] {
-        noctua::run_with_threads(threads, [&] { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t); });
-        t += 0.1;
-      });
-  if (threads == 2) g_two_thread_ms = state.counters["terrain_ms"];
+      [&] { noctua::run_with_threads(threads, [&] { occ.insert_disparity(up.s.disparity, up.s.cam, up.s.world_from_camera); }); },
+      [&] { noctua::run_with_threads(threads, [&] { up.terrain_step(), up.vegetation_step(); }); });
+  if (threads == 2) g_two_thread_ms = state.counters["update_ms"];
 }
 
 BENCHMARK(BM_TerrainUpdate)
@@ -56,21 +89,22 @@ double cpu_seconds() {
 }
 
 void BM_TerrainUpdateCpu(benchmark::State& state) {
-  static const noctua::grid_test::Scene s = noctua::grid_test::trail_scene(512, 384);
-  noctua::grid::TerrainMap terrain(noctua::grid::TerrainOptions{});
-  double t = 0;
-  noctua::run_with_threads(1, [&] { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t); });
-  double total = 0;
+  Update up(scene(), left_image());
+  noctua::run_with_threads(1, [&] { up.terrain_step(), up.vegetation_step(); });
+  double terrain = 0, vegetation = 0;
   for (auto _ : state) {
-    t += 0.1;
     const double c0 = cpu_seconds();
-    noctua::run_with_threads(1, [&] { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t); });
-    const double c = cpu_seconds() - c0;
-    total += c;
-    state.SetIterationTime(c);
+    noctua::run_with_threads(1, [&] { up.terrain_step(); });
+    const double c1 = cpu_seconds();
+    noctua::run_with_threads(1, [&] { up.vegetation_step(); });
+    const double c2 = cpu_seconds();
+    terrain += c1 - c0, vegetation += c2 - c1;
+    state.SetIterationTime(c2 - c0);
   }
-  // The table's terrain_ms column: mean CPU ms per frame (no reference in this row).
-  state.counters["terrain_ms"] = 1000 * total / double(state.iterations());
+  // The table's update_ms column: mean CPU ms per frame (no reference in this row).
+  const double n = double(state.iterations());
+  g_cpu_terrain_ms = 1000 * terrain / n, g_cpu_vegetation_ms = 1000 * vegetation / n;
+  state.counters["update_ms"] = g_cpu_terrain_ms + g_cpu_vegetation_ms;
 }
 
 BENCHMARK(BM_TerrainUpdateCpu)->Iterations(40)->UseManualTime()->Unit(benchmark::kMillisecond);
@@ -79,9 +113,12 @@ BENCHMARK(BM_TerrainUpdateCpu)->Iterations(40)->UseManualTime()->Unit(benchmark:
 
 int main(int argc, char** argv) {
   int code = noctua::bench::run_with_table(argc, argv, kColumns, {});
+  if (g_cpu_terrain_ms >= 0)
+    std::printf("cpu per frame, 1 thread: terrain %.2f ms + vegetation %.2f ms\n", g_cpu_terrain_ms,
+                g_cpu_vegetation_ms);
   if (g_two_thread_ms >= 0) {
     const bool met = g_two_thread_ms < kAbsoluteTargetMs;
-    std::printf("absolute: terrain update of a 512x384 frame on 2 threads %.2f ms (target < %.0f ms): %s\n",
+    std::printf("absolute: map update (terrain + vegetation) of a 512x384 frame on 2 threads %.2f ms (target < %.0f ms): %s\n",
                 g_two_thread_ms, kAbsoluteTargetMs, met ? "yes" : "NO");
     const char* no_fail = std::getenv("NOCTUA_BENCH_NO_FAIL");
     if (!met && !(no_fail && std::string(no_fail) == "1")) code = 1;
