@@ -1,7 +1,8 @@
 // The per-frame map update of one 512x384 frame: the terrain insertion
 // (elevation + classes, negative obstacles included) plus the sparse-vegetation
 // step noctua-grid terrain runs with it (label_vegetation_pixels on the left
-// image, accumulate_vegetation into the counts), paired in each iteration with
+// image, accumulate_vegetation into the counts; update_terrain_frame runs the
+// two concurrently, as the tool does), paired in each iteration with
 // the 3D occupancy insertion of the same frame (OccupancyMap, 0.1 m, 20 m: the
 // other map noctua-grid builds) as the same-process reference. The frame is
 // grid_scene's trail_scene (a walking rig's view of flat ground with boxes and a
@@ -21,6 +22,7 @@
 #include "core/parallel.hpp"
 #include "grid/occupancy.hpp"
 #include "grid/terrain_map.hpp"
+#include "grid/terrain_update.hpp"
 #include "grid/vegetation_counts.hpp"
 #include "grid/vegetation_pixels.hpp"
 #include "grid_scene.hpp"
@@ -45,6 +47,11 @@ struct Update {
   Update(const noctua::grid_test::Scene& scene, const cv::Mat& l) : s(scene), left(l) {
     counts.reset(noctua::grid::CellWindow{-1, -9, 0.1, 100, 180});
   }
+  // Both steps as noctua-grid terrain runs them (concurrently, update_terrain_frame).
+  void update() {
+    const noctua::grid::VegetationStep veg{left, 255, vo, &texture, &labels, &counts};
+    noctua::grid::update_terrain_frame(terrain, s.disparity, s.cam, s.world_from_camera, 0, t, veg), t += 0.1;
+  }
   void terrain_step() { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t), t += 0.1; }
   void vegetation_step() {
     noctua::grid::label_vegetation_pixels(left, 255, s.disparity, s.cam, vo, texture, labels);
@@ -68,7 +75,7 @@ void BM_TerrainUpdate(benchmark::State& state) {
   noctua::bench::paired_medians(
       state, kColumns,
       [&] { noctua::run_with_threads(threads, [&] { occ.insert_disparity(up.s.disparity, up.s.cam, up.s.world_from_camera); }); },
-      [&] { noctua::run_with_threads(threads, [&] { up.terrain_step(), up.vegetation_step(); }); });
+      [&] { noctua::run_with_threads(threads, [&] { up.update(); }); });
   if (threads == 2) g_two_thread_ms = state.counters["update_ms"];
 }
 
@@ -80,7 +87,7 @@ BENCHMARK(BM_TerrainUpdate)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
-// Process CPU time (user + system) per frame, one thread: what a frame costs on
+// Process CPU time (user + system) per frame, one thread, each step on its own: what a frame costs on
 // an idle core, which the wall-clock medians above cannot show on a loaded machine.
 double cpu_seconds() {
   rusage u{};

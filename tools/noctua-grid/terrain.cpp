@@ -15,6 +15,7 @@
 #include "grid/terrain_map.hpp"
 #include "grid/vegetation_classifier.hpp"
 #include "grid/vegetation_counts.hpp"
+#include "grid/terrain_update.hpp"
 #include "grid/vegetation_pixels.hpp"
 #include "io/atomic_file.hpp"
 #include "io/disparity_codec.hpp"
@@ -234,18 +235,15 @@ int run_terrain(int argc, char** argv) {
     const auto [disp, cam] = read_disparity_with_camera(kStage, f.disparity);
     std::pair<cv::Mat, double> left;
     if (vegetation) left = read_left(f, disp.size()), inputs.push_back(f.left);
-    const auto a = clock::now();
+    // The terrain and vegetation steps run concurrently; each reports its own time.
+    grid::VegetationStep veg;
+    if (vegetation) veg = {left.first, left.second, veg_px, &texture, &labels, &veg_counts};
+    grid::TerrainUpdateTimes times;
     grid::TerrainFrameStats st;
-    run_with_threads(tool.threads(), [&] { st = map.insert_disparity(disp, cam, f.world_from_camera, f.ground_z, f.t); });
-    const auto b = clock::now();
-    if (vegetation) {
-      run_with_threads(tool.threads(), [&] {
-        grid::label_vegetation_pixels(left.first, left.second, disp, cam, veg_px, texture, labels);
-      });
-      grid::accumulate_vegetation(labels, disp, cam, f.world_from_camera, veg_counts);
-    }
-    const double ms = std::chrono::duration<double, std::milli>(b - a).count();
-    const double veg_ms = std::chrono::duration<double, std::milli>(clock::now() - b).count();
+    run_with_threads(tool.threads(), [&] {
+      st = grid::update_terrain_frame(map, disp, cam, f.world_from_camera, f.ground_z, f.t, veg, &times);
+    });
+    const double ms = times.terrain_ms, veg_ms = times.vegetation_ms;
     update_ms += ms, vegetation_ms += veg_ms;
     per_frame.push_back({{"id", f.id}, {"points", st.points}, {"out_of_band", st.out_of_band},
                          {"dropped_pool", st.dropped_pool}, {"dirty_cells", st.dirty_cells},
