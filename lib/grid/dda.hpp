@@ -53,7 +53,9 @@ void traverse(const GridGeometry& g, const cv::Vec3d& o, const cv::Vec3d& d, dou
   const double inv_res = 1 / g.resolution;
   long idx = 0;
   for (int a = 0; a < 3; ++a) {
-    i[a] = std::clamp(int(std::floor((p[a] - g.min_corner[a]) * inv_res)), 0, n[a] - 1);
+    // Clamping before truncating is clamp(floor(x), 0, n - 1) without a floor
+    // call (not an instruction before SSE4.1, and a share of a short ray's setup).
+    i[a] = int(std::clamp((p[a] - g.min_corner[a]) * inv_res, 0.0, double(n[a] - 1)));
     idx += stride[a] * i[a];
     if (d[a] > 0) {
       step[a] = 1;
