@@ -73,7 +73,8 @@ void traverse(const GridGeometry& g, const cv::Vec3d& o, const cv::Vec3d& d, dou
   }
   // The three face times live in registers (an array indexed by the chosen axis
   // would put them in memory, and each step would wait on a store); the next
-  // face is chosen with two compares. Ties go to z, then y (a tie is an edge or corner crossing: the voxel between has no length and is skipped either way).
+  // face is chosen with two compares. Ties go to z, then y (a tie is an edge or
+  // corner crossing: the voxel between has no length and is skipped either way).
   const long sx = stride[0] * step[0], sy = stride[1] * step[1], sz = stride[2] * step[2];
   double tx = t_max[0], ty = t_max[1], tz = t_max[2];
   int ix = i[0], iy = i[1], iz = i[2];
