@@ -28,6 +28,16 @@ std::pair<cv::Mat, stereo::StereoGeometry> read_disparity_with_camera(const std:
   return {d, stereo::StereoGeometry{c.fx, c.fy, c.cx, c.cy, c.baseline_m, c.doffs}};
 }
 
+std::vector<std::string> missing_required(const OptionSet& o, const std::vector<std::string>& keys,
+                                          const std::string& one_output) {
+  std::vector<std::string> v;
+  for (const auto& k : keys)
+    if (o.get_string(k).empty()) v.push_back(k + " = \"\": required (--" + k + ")");
+  if (!one_output.empty() && o.get_string("shard") != "0/1")
+    v.push_back("shard = " + o.get_string("shard") + ": " + one_output);
+  return v;
+}
+
 bool map_is_current(const std::string& out, const std::vector<std::string>& files, const std::string& hash) {
   for (const auto& f : files)
     if (!io::file_exists((fs::path(out) / f).string())) return false;

@@ -1,12 +1,12 @@
 #pragma once
-// What noctua-grid's map subcommands (occupancy, terrain) share: reading a
-// frame's disparity with its camera model, and the --resume check of a map
-// directory.
+// What noctua-grid's subcommands share: required options, reading a frame's
+// disparity with its camera model, and the --resume check of a map directory.
 #include <opencv2/core.hpp>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "core/option_set.hpp"
 #include "stereo/range.hpp"
 
 namespace noctua::grid_tool {
@@ -16,6 +16,12 @@ namespace noctua::grid_tool {
 // file or block, or a camera of another size, is a usage Error naming the file.
 std::pair<cv::Mat, stereo::StereoGeometry> read_disparity_with_camera(const std::string& stage,
                                                                       const std::string& path);
+
+// The usage problems of a subcommand's required options: "<key> = "": required
+// (--<key>)" for each of `keys` left empty, and, when `one_output` names what the
+// run makes (e.g. "one map integrates every frame"), a --shard other than 0/1.
+std::vector<std::string> missing_required(const OptionSet& o, const std::vector<std::string>& keys,
+                                          const std::string& one_output = "");
 
 // True when every one of `files` exists in `out` and its map.json records the
 // options hash `hash` (the map was made by the same options).

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <iostream>
 
+#include "map_inputs.hpp"
 #include "app/log.hpp"
 #include "app/provenance.hpp"
 #include "io/atomic_file.hpp"
@@ -64,13 +65,7 @@ int run_ins_to_tum(int argc, char** argv) {
   tool.io_option("out", "TUM file to write (world_from_left_camera per line) and its .json sidecar");
   tool.positionals({"ins"}, "INS");
   declare_options(tool.options(), "ins.", io::InsOptions{});
-  tool.requirement([](const OptionSet& o) {
-    std::vector<std::string> v;
-    for (const char* k : {"ins", "out"})
-      if (o.get_string(k).empty()) v.push_back(std::string(k) + " = \"\": required (--" + k + ")");
-    if (o.get_string("shard") != "0/1") v.push_back("shard = " + o.get_string("shard") + ": one file holds every pose");
-    return v;
-  });
+  tool.requirement([](const OptionSet& o) { return missing_required(o, {"ins", "out"}, "one file holds every pose"); });
   tool.epilog(
       "\nExample (KIT drive_0023: the yaw column breaks at frame 97, so heading from the motion):\n"
       "  noctua-grid ins-to-tum $NOCTUA_DATA/sequences/kit-2010_03_09_drive_0023/2010_03_09_drive_0023_Images/insdata.txt \\\n"

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "map_inputs.hpp"
 #include "app/provenance.hpp"
 #include "app/tool.hpp"
 #include "grid/path_query.hpp"
@@ -102,12 +103,7 @@ int run_query(int argc, char** argv) {
   tool.io_option("map", "Terrain map directory (map.json window, step_height.exr, classes.png)");
   tool.io_option("path", "Path JSON: {\"points\": [[x, y], ...], \"footprint_m\": w} (map metres)");
   tool.io_option("out", "Also write the result JSON here (atomically; with provenance)");
-  tool.requirement([](const OptionSet& o) {
-    std::vector<std::string> v;
-    for (const char* k : {"map", "path"})
-      if (o.get_string(k).empty()) v.push_back(std::string(k) + " = \"\": required (--" + k + ")");
-    return v;
-  });
+  tool.requirement([](const OptionSet& o) { return missing_required(o, {"map", "path"}); });
   tool.epilog(
       "\nExamples:\n"
       "  noctua-grid query --map run/terrain --path legs.json\n"

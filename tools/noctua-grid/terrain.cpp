@@ -84,11 +84,7 @@ void declare_terrain(app::Tool& tool) {
     return v;
   });
   tool.requirement([](const OptionSet& o) {
-    std::vector<std::string> v;
-    for (const char* k : {"manifest", "input", "out"})
-      if (o.get_string(k).empty()) v.push_back(std::string(k) + " = \"\": required (--" + k + ")");
-    if (o.get_string("shard") != "0/1") v.push_back("shard = " + o.get_string("shard") + ": one map integrates every frame");
-    return v;
+    return missing_required(o, {"manifest", "input", "out"}, "one map integrates every frame");
   });
   tool.epilog(
       "\nExamples:\n"
