@@ -91,14 +91,11 @@ int run_occupancy(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
-  if (tool.resume() && grid_tool::map_is_current(out, {std::begin(kOutputs), std::end(kOutputs)}, hash)) {
+  if (grid_tool::map_is_current_or_writable(kStage, tool.resume(), tool.overwrite(), out,
+                                            {std::begin(kOutputs), std::end(kOutputs)}, hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;
   }
-  if (!tool.overwrite())
-    for (const char* f : kOutputs)
-      if (io::file_exists((fs::path(out) / f).string()))
-        throw_usage(kStage, (fs::path(out) / f).string(), "out", out, "exists; use --overwrite (or --resume)");
   const std::vector<FrameInput> frames = frames_from_manifest(o);
   const auto opt = load_options<grid::OccupancyOptions>(o, "occupancy.");
   grid::OccupancyMap map(opt);

@@ -38,15 +38,23 @@ std::vector<std::string> missing_required(const OptionSet& o, const std::vector<
   return v;
 }
 
-bool map_is_current(const std::string& out, const std::vector<std::string>& files, const std::string& hash) {
-  for (const auto& f : files)
-    if (!io::file_exists((fs::path(out) / f).string())) return false;
-  try {
-    const nlohmann::json m = io::read_json_file((fs::path(out) / "map.json").string());
-    return m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash;
-  } catch (const Error&) {
-    return false;
+bool map_is_current_or_writable(const std::string& stage, bool resume, bool overwrite, const std::string& out,
+                                const std::vector<std::string>& files, const std::string& hash) {
+  auto in_out = [&](const std::string& f) { return (fs::path(out) / f).string(); };
+  if (resume) {
+    bool current = true;
+    for (const auto& f : files) current = current && io::file_exists(in_out(f));
+    try {
+      const nlohmann::json m = current ? io::read_json_file(in_out("map.json")) : nlohmann::json();
+      if (current && m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash) return true;
+    } catch (const Error&) {
+      // an unreadable map.json is an incomplete map: made again below
+    }
   }
+  if (!overwrite)
+    for (const auto& f : files)
+      if (io::file_exists(in_out(f))) throw_usage(stage, in_out(f), "out", out, "exists; use --overwrite (or --resume)");
+  return false;
 }
 
 }  // namespace noctua::grid_tool

@@ -1,6 +1,7 @@
 #pragma once
 // What noctua-grid's subcommands share: required options, reading a frame's
-// disparity with its camera model, and the --resume check of a map directory.
+// disparity with its camera model, and the --resume / --overwrite check of a
+// map directory.
 #include <opencv2/core.hpp>
 #include <string>
 #include <utility>
@@ -23,8 +24,11 @@ std::pair<cv::Mat, stereo::StereoGeometry> read_disparity_with_camera(const std:
 std::vector<std::string> missing_required(const OptionSet& o, const std::vector<std::string>& keys,
                                           const std::string& one_output = "");
 
-// True when every one of `files` exists in `out` and its map.json records the
-// options hash `hash` (the map was made by the same options).
-bool map_is_current(const std::string& out, const std::vector<std::string>& files, const std::string& hash);
+// Before a map run: true when --resume finds the map in `out` current (every one
+// of `files` exists and map.json records the options hash `hash`); the caller
+// then reports the skip. Otherwise, without --overwrite, an existing output is a
+// usage Error naming it; returns false.
+bool map_is_current_or_writable(const std::string& stage, bool resume, bool overwrite, const std::string& out,
+                                const std::vector<std::string>& files, const std::string& hash);
 
 }  // namespace noctua::grid_tool

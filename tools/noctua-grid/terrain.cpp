@@ -208,14 +208,10 @@ int run_terrain(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
-  if (tool.resume() && map_is_current(out, output_files(), hash)) {
+  if (map_is_current_or_writable(kStage, tool.resume(), tool.overwrite(), out, output_files(), hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;
   }
-  if (!tool.overwrite())
-    for (const auto& f : output_files())
-      if (io::file_exists((fs::path(out) / f).string()))
-        throw_usage(kStage, (fs::path(out) / f).string(), "out", out, "exists; use --overwrite (or --resume)");
   const std::vector<TerrainFrame> frames = frames_from_manifest(o);
   const auto opt = load_options<grid::TerrainOptions>(o, "terrain.");
   grid::TerrainMap map(opt);
