@@ -57,6 +57,6 @@ target_compile_definitions(calibrate_thermal_synth_cli_test PRIVATE NOCTUA_TOOLS
 # noctua-grid terrain on noctua-synth's nir-trail, scored on its ground-truth grid.
 # Renders 30 frames of the half rig once (~40 s CPU): slow.
 noctua_add_test(terrain_synth_cli_test SOURCES terrain_synth_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)
-add_dependencies(terrain_synth_cli_test noctua-grid noctua-synth)
+add_dependencies(terrain_synth_cli_test noctua-grid noctua-synth noctua-disparity noctua-filter)
 target_compile_definitions(terrain_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                            NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,6 +1,8 @@
-// noctua-grid terrain on noctua-synth's nir-trail (the `half` rig, 512x384,
-// ground-truth disparity and poses), scored against the scene's ground-truth grid
-// (rendered at the map's 0.1 m, so cells compare one to one):
+// noctua-grid terrain on noctua-synth's nir-trail, scored against the scene's
+// ground-truth grid (rendered at the map's 0.1 m, so cells compare one to one).
+// Suite cli_test_terrain_synth: the `half` rig (512x384), ground-truth disparity
+// and poses; suite cli_test_terrain_wide: the `wide` rig (1024x768), ground truth
+// and then the stereo pipeline (nir-ls3 at L1, the default filter chain). Scores:
 //  - elevation RMSE < 5 cm over the scored cells: ground-truth class ground,
 //    within 5 m (horizontally) of a camera position of the run, known in the map,
 //    and not within spread_m + 0.4 m of the grass and bush centres (their 4-6 mm
@@ -11,13 +13,14 @@
 //  - sparse vegetation vs solid obstacles (the classes the map derives from the
 //    manifest's left images): F1 >= 0.8 over the cells both grids call obstacles;
 //  - the RMSE with outlier rejection and age weighting off (printed beside);
-//  - the same files for 1 and 2 threads.
+//  - the same files for 1 and 2 threads (half).
 // The trail is walked from x = 3 m for 30 frames (the scene's last 3 m: the
 // same end view of the ditch at 9-10 m as the full 60 frames, half the render).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+#include <map>
 
 #include "cli_helpers.hpp"
 #include "io/image_io.hpp"
@@ -41,39 +44,42 @@ struct Trail {
   std::vector<cv::Point2d> cameras;
 };
 
-const Trail& trail() {
+// Rendered once per process and rig (each suite runs in its own process).
+const Trail& trail(const std::string& rig = "half") {
   static TempDir dir;
-  static Trail t = [] {
-    Trail r;
+  static std::map<std::string, Trail> cache;
+  if (auto it = cache.find(rig); it != cache.end()) return it->second;
+  Trail& r = cache[rig];
+  {
     json scene = json::parse(read_file(std::string(NOCTUA_SOURCE_DIR) + "/datasets/synth/nir-trail.json"));
     scene["grid"]["resolution_m"] = 0.1;
     scene["trajectory"]["start"] = {3.0, 0.0, 0.0};
     scene["sequence"]["frames"] = 30;
     write_file(dir / "trail.json", scene.dump());
-    r.synth = dir / "synth";
-    RunResult s = run({tool_path("noctua-synth"), dir / "trail.json", "--out", r.synth, "--rigs", "half",
+    r.synth = dir / ("synth-" + rig);
+    RunResult s = run({tool_path("noctua-synth"), dir / "trail.json", "--out", r.synth, "--rigs", rig,
                        "--supersampling", "1"}, "/dev/null", 1200);
     EXPECT_EQ(s.exit_code, 0) << s.describe();
-    r.manifest = r.synth + "/half/manifest.json";
-    r.gt = r.synth + "/half/gt";
+    r.manifest = r.synth + "/" + rig + "/manifest.json";
+    r.gt = r.synth + "/" + rig + "/gt";
     const json m = read_json(r.manifest);
     const auto& mount = m["rig"]["rig_from_left_camera"]["translation"];
     for (const auto& f : m["frames"])
       r.cameras.push_back({f["pose"]["translation"][0].get<double>() + mount[0].get<double>(),
                            f["pose"]["translation"][1].get<double>() + mount[1].get<double>()});
-    return r;
-  }();
-  return t;
+  }
+  return r;
 }
 
-std::vector<std::string> terrain_args(const std::string& out) {
-  return {tool_path("noctua-grid"), "terrain", "--manifest", trail().manifest, "--input", trail().gt, "--out", out,
+std::vector<std::string> terrain_args(const std::string& out, const Trail& t = trail(), std::string input = "") {
+  if (input.empty()) input = t.gt;
+  return {tool_path("noctua-grid"), "terrain", "--manifest", t.manifest, "--input", input, "--out", out,
           "--set", "window.auto=false", "--set", "window.x_min=0", "--set", "window.x_max=26",
           "--set", "window.y_min=-6", "--set", "window.y_max=6"};
 }
 
-Scores score(const std::string& out) {
-  const cv::Mat ge = io::read_image(trail().synth + "/map/elevation.exr"), gc = io::read_image(trail().synth + "/map/classes.png");
+Scores score(const std::string& out, const Trail& t = trail()) {
+  const cv::Mat ge = io::read_image(t.synth + "/map/elevation.exr"), gc = io::read_image(t.synth + "/map/classes.png");
   const cv::Mat me = io::read_image(out + "/elevation.exr"), mc = io::read_image(out + "/classes.png");
   EXPECT_EQ(ge.size(), me.size());
   Scores s;
@@ -87,7 +93,7 @@ Scores score(const std::string& out) {
       if ((k == 2 || k == 4) && (mk == 2 || mk == 4))
         ++(k == 4 ? (mk == 4 ? s.veg_tp : s.veg_fn) : (mk == 4 ? s.veg_fp : s.veg_tn));
       double d = 1e9;
-      for (const auto& p : trail().cameras) d = std::min(d, std::hypot(x - p.x, y - p.y));
+      for (const auto& p : t.cameras) d = std::min(d, std::hypot(x - p.x, y - p.y));
       const float g = ge.at<float>(r, c), e = me.at<float>(r, c);
       if (k != 1 || d > 5 || !std::isfinite(g)) continue;
       if (std::hypot(x - 4.0, y - 2.2) < 0.8 + 0.4 || std::hypot(x - 8.5, y + 3.0) < 0.6 + 0.4) continue;
@@ -97,6 +103,27 @@ Scores score(const std::string& out) {
     }
   s.rmse = std::sqrt(se / double(std::max<size_t>(1, s.scored)));
   return s;
+}
+
+void print(const Scores& s, const char* what) {
+  std::printf("terrain on nir-trail (%s): elevation RMSE %.4f m over %zu of %zu candidate ground cells; ditch recall "
+              "%zu/%zu = %.3f; ground marked negative %zu/%zu = %.4f\n",
+              what, s.rmse, s.scored, s.candidates, s.ditch_found, s.ditch, double(s.ditch_found) / double(s.ditch),
+              s.ground_negative, s.ground, double(s.ground_negative) / double(s.ground));
+  std::printf("  vegetation vs solid over %zu obstacle cells: tp %zu fp %zu fn %zu tn %zu, F1 vegetation %.3f\n",
+              s.veg_tp + s.veg_fp + s.veg_fn + s.veg_tn, s.veg_tp, s.veg_fp, s.veg_fn, s.veg_tn, s.f1_vegetation());
+}
+
+// The targets on ground-truth disparity.
+void expect_ground_truth_targets(const Scores& s, const char* what) {
+  print(s, what);
+  // Candidates include cells behind the start and beside the view that no frame saw.
+  EXPECT_GT(s.scored, 2000u);
+  EXPECT_LT(s.rmse, 0.05);
+  EXPECT_GE(double(s.ditch_found), 0.9 * double(s.ditch));
+  EXPECT_LT(double(s.ground_negative), 0.01 * double(s.ground));
+  EXPECT_GT(s.veg_tp + s.veg_fn, 30u);
+  EXPECT_GE(s.f1_vegetation(), 0.8);
 }
 
 TEST(cli_test_terrain_synth, ElevationNegativeObstaclesAndDeterminism) {
@@ -109,27 +136,13 @@ TEST(cli_test_terrain_synth, ElevationNegativeObstaclesAndDeterminism) {
                         "negative_step.exr", "count.exr", "age.exr", "elevation.png", "classes.png",
                         "classes.preview.png", "classes.png.json", "map.json"})
     EXPECT_TRUE(exists(dir / "on/" + f)) << f;
-  const Scores s = score(dir / "on");
-  std::printf("terrain on nir-trail GT: elevation RMSE %.4f m over %zu of %zu candidate ground cells; ditch recall "
-              "%zu/%zu = %.3f; ground marked negative %zu/%zu = %.4f\n",
-              s.rmse, s.scored, s.candidates, s.ditch_found, s.ditch, double(s.ditch_found) / double(s.ditch),
-              s.ground_negative, s.ground, double(s.ground_negative) / double(s.ground));
-  std::printf("vegetation vs solid over %zu obstacle cells: tp %zu fp %zu fn %zu tn %zu, F1 vegetation %.3f\n",
-              s.veg_tp + s.veg_fp + s.veg_fn + s.veg_tn, s.veg_tp, s.veg_fp, s.veg_fn, s.veg_tn, s.f1_vegetation());
-  // Candidates include cells behind the start and beside the view that no frame saw.
-  EXPECT_GT(s.scored, 2000u);
-  EXPECT_LT(s.rmse, 0.05);
-  EXPECT_GE(double(s.ditch_found), 0.9 * double(s.ditch));
-  EXPECT_LT(double(s.ground_negative), 0.01 * double(s.ground));
-  EXPECT_GT(s.veg_tp + s.veg_fn, 30u);
-  EXPECT_GE(s.f1_vegetation(), 0.8);
+  expect_ground_truth_targets(score(dir / "on"), "half, GT");
 
   auto off = terrain_args(dir / "off");
   off.insert(off.end(), {"--set", "terrain.outlier_rejection=false", "--set", "terrain.age_weighting=false"});
   ASSERT_EQ(run(off, "/dev/null", 600).exit_code, 0);
   const Scores o = score(dir / "off");
-  std::printf("terrain on nir-trail GT, outlier rejection and age weighting off: elevation RMSE %.4f m over %zu cells\n",
-              o.rmse, o.scored);
+  print(o, "half, GT, outlier rejection and age weighting off");
   EXPECT_GT(o.scored, 0u);
 
   auto one = terrain_args(dir / "one");
@@ -154,6 +167,41 @@ TEST(cli_test_terrain_synth, BadInputIsOneLine) {
   RunResult r = run(args, "/dev/null", 120);
   EXPECT_EQ(r.exit_code, 2);
   expect_one_line_naming(r, {"terrain.voxel_height_m", "0.07"});
+}
+
+// The wide rig: ground truth meets every target; then the stereo pipeline an
+// LS3-style rig runs (nir-ls3 at L1, i.e. 512x384, then noctua-filter's default
+// chain). On matcher output only the elevation target is asserted: ditch recall,
+// negative false alarms and vegetation F1 are printed, they miss the targets
+// (docs/noctua-grid.md, "Terrain on matcher output").
+TEST(cli_test_terrain_wide, GroundTruthTargetsAndMatcherElevation) {
+  const Trail& t = trail("wide");
+  TempDir dir;
+  ASSERT_EQ(run(terrain_args(dir / "gt", t), "/dev/null", 600).exit_code, 0);
+  expect_ground_truth_targets(score(dir / "gt", t), "wide, GT");
+
+  RunResult d = run({tool_path("noctua-disparity"), "--config", std::string(NOCTUA_SOURCE_DIR) + "/configs/nir-ls3.json",
+                     "--manifest", t.manifest, "--out", dir / "disp", "--progress", "never"}, "/dev/null", 900);
+  ASSERT_EQ(d.exit_code, 0) << d.describe();
+  RunResult f = run({tool_path("noctua-filter"), "--input", dir / "disp", "--manifest", t.manifest, "--out",
+                     dir / "filtered", "--progress", "never"}, "/dev/null", 900);
+  ASSERT_EQ(f.exit_code, 0) << f.describe();
+  for (const char* in : {"disp", "filtered"}) {
+    ASSERT_EQ(run(terrain_args(dir / (std::string("on-") + in), t, dir / in), "/dev/null", 600).exit_code, 0);
+    auto off = terrain_args(dir / (std::string("off-") + in), t, dir / in);
+    off.insert(off.end(), {"--set", "terrain.outlier_rejection=false", "--set", "terrain.age_weighting=false"});
+    ASSERT_EQ(run(off, "/dev/null", 600).exit_code, 0);
+  }
+  const Scores raw = score(dir / "on-disp", t), raw_off = score(dir / "off-disp", t);
+  const Scores s = score(dir / "on-filtered", t), off = score(dir / "off-filtered", t);
+  print(raw, "wide, nir-ls3 L1, unfiltered");
+  print(raw_off, "wide, nir-ls3 L1, unfiltered, outlier rejection and age weighting off");
+  print(s, "wide, nir-ls3 L1, default filter chain");
+  print(off, "wide, nir-ls3 L1, default filter chain, outlier rejection and age weighting off");
+  EXPECT_GT(s.scored, 800u);
+  EXPECT_LT(s.rmse, 0.05);
+  EXPECT_GT(off.rmse, 1.2 * s.rmse);
+  EXPECT_GT(raw_off.rmse, 2 * raw.rmse);
 }
 
 }  // namespace
