@@ -132,6 +132,7 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
   vehicle_ = {wc.t[0], wc.t[1]};
   const int w = disp.cols, h = disp.rows;
   points_.resize(size_t(w) * size_t(h));
+  row_span_.assign(size_t(h), cv::Vec2i(w, -1));
   // Pixels to map points, in parallel over fixed row chunks (each writes its own pixels).
   const double r_min2 = opt_.min_range_m * opt_.min_range_m, r_max2 = opt_.max_range_m * opt_.max_range_m;
   const cv::Matx33f R(wc.R);
@@ -151,6 +152,7 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
         if (r2 < r_min2 || r2 > r_max2) continue;
         const cv::Vec3f p = R * pc + T;
         out[u] = {p[0], p[1], p[2], 1};
+        row_span_[size_t(v)][0] = std::min(row_span_[size_t(v)][0], u), row_span_[size_t(v)][1] = u;
       }
     }
   });
@@ -209,7 +211,7 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
     const int ix = t.tx * TC + c % TC, iy = t.ty * TC + c / TC;
     x0 = std::min(x0, ix), x1 = std::max(x1, ix), y0 = std::min(y0, iy), y1 = std::max(y1, iy);
   }
-  if (!dirty_.empty()) update_region(cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1), cam_pos, wc, cam, w, h, st);
+  if (!dirty_.empty()) update_region(cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1), cam_pos, wc, cam, st);
   for (const Tile& t : pool_) st.tiles_in_use += t.used;
   return st;
 }
@@ -257,7 +259,7 @@ void TerrainMap::collapse(Tile& t, int c, const cv::Vec3d& cam) {
 }
 
 void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& wc,
-                               const stereo::StereoGeometry& cam, int width, int height, TerrainFrameStats& st) {
+                               const stereo::StereoGeometry& cam, TerrainFrameStats& st) {
   // Margins: filtered values are exact k cells inside the window, the layers
   // another max(1, R) inside that; write back that inner region (dirty + k + R').
   const int k = opt_.filter.radius, rr = std::max(1, opt_.obstacle_radius_cells);
@@ -294,12 +296,16 @@ void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, 
   // Negative obstacles over the inner region, from the camera's ground projection.
   const cv::Vec3d fwd = wc.R * cv::Vec3d(0, 0, 1);
   const double az0 = std::atan2(fwd[1], fwd[0]);
-  double lo = 0, hi = 0;
-  for (int u : {0, width - 1})
-    for (int v : {0, height / 2, height - 1}) {
-      const cv::Vec3d d = wc.R * cv::Vec3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1);
-      double a = std::atan2(d[1], d[0]) - az0;
-      a = std::remainder(a, 2 * CV_PI);
+  // The rays span the azimuths of this frame's points: per image row, its first
+  // and last pixel with a point (a pitched camera's columns are not vertical
+  // planes, so the extent varies with the row). Columns without points (left of
+  // the matcher's search range) never could see, and are no evidence of a drop.
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t v = 0; v < row_span_.size(); ++v)
+    for (int u : {row_span_[v][0], row_span_[v][1]}) {
+      if (row_span_[v][1] < 0) break;
+      const cv::Vec3d d = wc.R * cv::Vec3d((u - cam.cx) / cam.fx, (double(v) - cam.cy) / cam.fy, 1);
+      const double a = std::remainder(std::atan2(d[1], d[0]) - az0, 2 * CV_PI);
       lo = std::min(lo, a), hi = std::max(hi, a);
     }
   const double res = opt_.resolution_m;

@@ -176,7 +176,7 @@ class TerrainMap {
   Cell* cell_at(int ix, int iy);
   void collapse(Tile& tile, int c, const cv::Vec3d& cam_pos);
   void update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& world_from_camera,
-                     const stereo::StereoGeometry& cam, int width, int height, TerrainFrameStats& st);
+                     const stereo::StereoGeometry& cam, TerrainFrameStats& st);
   double frame_time(int32_t frame) const { return times_[size_t(frame)]; }
 
   TerrainOptions opt_;
@@ -188,6 +188,7 @@ class TerrainMap {
   double fx_fy_ = 0;  // of the current frame's camera
   cv::Vec2d vehicle_{0, 0};
   std::vector<cv::Vec4f> points_;                 // per pixel: map x, y, z, valid
+  std::vector<cv::Vec2i> row_span_;               // per image row: first and last column with a point
   std::vector<std::pair<int, int>> dirty_;        // (tile, cell) collapsed this frame
   // Dense per-frame window buffers (reused: no page faults per frame).
   cv::Mat view(int buffer, cv::Size size, int type);  // a header over grow-only buffer `buffer`

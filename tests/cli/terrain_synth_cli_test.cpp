@@ -170,11 +170,13 @@ TEST(cli_test_terrain_synth, BadInputIsOneLine) {
 }
 
 // The wide rig: ground truth meets every target; then the stereo pipeline an
-// LS3-style rig runs (nir-ls3 at L1, i.e. 512x384, then noctua-filter's default
-// chain). On matcher output only the elevation target is asserted: ditch recall,
-// negative false alarms and vegetation F1 are printed, they miss the targets
-// (docs/noctua-grid.md, "Terrain on matcher output").
-TEST(cli_test_terrain_wide, GroundTruthTargetsAndMatcherElevation) {
+// LS3-style rig runs (nir-ls3 at L1, i.e. 512x384), mapped as it comes and after
+// noctua-filter's default chain. Its output meets the elevation, false-negative
+// and vegetation targets; the ditch, seen from 9.5 m at the closest on this
+// stretch, is not found (printed; docs/noctua-grid.md, "Terrain on matcher
+// output"). The filter chain lowers the RMSE further but removes the stems the
+// vegetation step needs and leaves holes that read as drops.
+TEST(cli_test_terrain_wide, GroundTruthTargetsAndMatcherOutput) {
   const Trail& t = trail("wide");
   TempDir dir;
   ASSERT_EQ(run(terrain_args(dir / "gt", t), "/dev/null", 600).exit_code, 0);
@@ -198,10 +200,15 @@ TEST(cli_test_terrain_wide, GroundTruthTargetsAndMatcherElevation) {
   print(raw_off, "wide, nir-ls3 L1, unfiltered, outlier rejection and age weighting off");
   print(s, "wide, nir-ls3 L1, default filter chain");
   print(off, "wide, nir-ls3 L1, default filter chain, outlier rejection and age weighting off");
-  EXPECT_GT(s.scored, 800u);
-  EXPECT_LT(s.rmse, 0.05);
-  EXPECT_GT(off.rmse, 1.2 * s.rmse);
+  EXPECT_GT(raw.scored, 1000u);
+  EXPECT_LT(raw.rmse, 0.05);
+  EXPECT_LT(double(raw.ground_negative), 0.01 * double(raw.ground));
+  EXPECT_GT(raw.veg_tp + raw.veg_fn, 15u);
+  EXPECT_GE(raw.f1_vegetation(), 0.8);
   EXPECT_GT(raw_off.rmse, 2 * raw.rmse);
+  EXPECT_GT(s.scored, 1000u);
+  EXPECT_LT(s.rmse, raw.rmse);
+  EXPECT_GT(off.rmse, s.rmse);
 }
 
 }  // namespace

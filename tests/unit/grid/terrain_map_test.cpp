@@ -167,5 +167,26 @@ TEST(terrain_map, BadOptionsAreOneMessage) {
   }
 }
 
+TEST(terrain_map, ColumnsWithoutPointsAreNoEvidenceOfADrop) {
+  // A walk over flat ground past a low box, every frame's left 40 % of columns
+  // without disparity (left of a matcher's search range). With the rays across
+  // the whole image, cells at the band's edge read as a 0.22 m drop; the rays
+  // now span only the pixels with points. (One cell straddling the band's edge
+  // at 9.5 m, short of the support test, still gets a shallow bound: 0.09 m.)
+  const Rig rig;
+  const std::vector<Box> box{{{4.5, -1.4, 0}, {4.9, -0.8, 0.3}}};
+  TerrainMap map{TerrainOptions{}};
+  for (int i = 0; i < 20; ++i) {
+    const Rigid pose = rig.pose(0.1 * i);
+    cv::Mat d = rig.render(pose, box);
+    d.colRange(0, rig.width * 2 / 5).setTo(NAN);
+    map.insert_disparity(d, rig.cam, pose, kGround, 0.1 * i);
+  }
+  const TerrainLayers L = map.layers(window());
+  cv::Mat deep = (L.classes == uint8_t(TerrainClass::negative_obstacle)) & (L.negative_step > 0.15);
+  EXPECT_EQ(cv::countNonZero(deep), 0);
+  EXPECT_EQ(cls_at(L, 4.75, -1.05), int(TerrainClass::positive_obstacle));
+}
+
 }  // namespace
 }  // namespace noctua::grid
