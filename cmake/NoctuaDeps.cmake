@@ -37,6 +37,9 @@ find_package(GTest QUIET CONFIG)
 noctua_require(GTest_FOUND "GoogleTest" libgtest-dev)
 find_package(benchmark QUIET CONFIG)
 noctua_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev)
+# Boykov-Kolmogorov max-flow (noctua-detect's min s-t cut segmentation).
+pkg_check_modules(MAXFLOW QUIET IMPORTED_TARGET maxflow)
+noctua_require(MAXFLOW_FOUND "maxflow (Boykov-Kolmogorov max-flow)" libmaxflow-dev)
 # OctoMap (liboctomap-dev) is optional: the reference of the grid benchmark and of
 # the occupancy agreement test, which skip loudly without it.
 find_package(octomap QUIET CONFIG)

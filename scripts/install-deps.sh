@@ -17,6 +17,7 @@ PACKAGES=(
   zlib1g-dev               # PNG structure checks (crc32)
   libgtest-dev             # unit and CLI tests
   libbenchmark-dev         # benchmarks
+  libmaxflow-dev           # Boykov-Kolmogorov max-flow (noctua-detect segmentation)
   liboctomap-dev           # occupancy reference (grid benchmark and agreement test; optional in CMake)
 )
 
