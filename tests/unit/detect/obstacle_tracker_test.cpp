@@ -118,6 +118,20 @@ TEST(ObstacleTracker, CrossingObstaclesKeepTheirIdsByEllipseAndIntensity) {
   EXPECT_EQ(cross(o).id_a[11], 1);
 }
 
+TEST(ObstacleTracker, TiesGoToTheLowerTrackIdThenObservationIndex) {
+  ObstacleTracker tracker(TrackerOptions{}, CorridorOptions{});
+  const ObstacleObservation a = observation({0, 0, 8}, 0.05, 0.5, 100);
+  TrackerFrame f;
+  for (int k = 0; k < 4; ++k) {
+    f = tracker.update({a, a}, 0.1 * k);
+    EXPECT_EQ(f.observation_track, (std::vector<int>{1, 2})) << "frame " << k;
+  }
+  ASSERT_EQ(f.tracks.size(), 2u);
+  EXPECT_TRUE(f.tracks[0].collision && f.tracks[1].collision);
+  EXPECT_EQ(f.tracks[0].path_distance_m, f.tracks[1].path_distance_m);
+  EXPECT_EQ(f.nearest_collision_id, 1);
+}
+
 TEST(ObstacleTracker, LeavingTheVolumeDropsTheTrackAndANewObstacleGetsANewId) {
   TrackerOptions o;
   o.max_azimuth_deg = 30;  // leaves at x = 10 tan 30 = 5.77 m
