@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -188,8 +189,11 @@ void draw_avoidance(cv::Mat& rgb, const AvoidanceResult& r) {
     s << std::fixed << " " << *r.steer_angle_rad * 180 / CV_PI << " deg";
     text += s.str();
   }
-  cv::putText(rgb, text, {band.x + 6, band.y + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6, black, 4, cv::LINE_AA);
-  cv::putText(rgb, text, {band.x + 6, band.y + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.6, white, 1, cv::LINE_AA);
+  // Text sized to the image: readable at 640 px, still inside a 160 px one.
+  const double scale = std::clamp(rgb.cols / 1000.0, 0.3, 1.0);
+  const cv::Point at{band.x + 4, band.y + 4 + int(22 * scale)};
+  cv::putText(rgb, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, black, 3, cv::LINE_AA);
+  cv::putText(rgb, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, white, 1, cv::LINE_AA);
 }
 
 }  // namespace noctua::detect

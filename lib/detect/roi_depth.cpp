@@ -132,9 +132,10 @@ void draw_boxes(cv::Mat& rgb, const std::vector<BoxDepth>& boxes) {
     s.precision(2);
     s << std::fixed << (b.box.label.empty() ? "box" : b.box.label);
     if (b.median_depth_m) s << " " << *b.median_depth_m << " m";
-    const cv::Point at{b.pixels_rect.x + 2, std::max(12, b.pixels_rect.y - 4)};
-    cv::putText(rgb, s.str(), at, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-    cv::putText(rgb, s.str(), at, cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv::LINE_AA);
+    const double scale = std::clamp(rgb.cols / 1400.0, 0.25, 0.8);  // as draw_avoidance's text, a little smaller
+    const cv::Point at{b.pixels_rect.x + 2, std::max(int(20 * scale), b.pixels_rect.y - 3)};
+    cv::putText(rgb, s.str(), at, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(rgb, s.str(), at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
   }
 }
 

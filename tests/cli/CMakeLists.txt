@@ -60,3 +60,7 @@ noctua_add_test(terrain_synth_cli_test SOURCES terrain_synth_cli_test.cpp LIBS c
 add_dependencies(terrain_synth_cli_test noctua-grid noctua-synth noctua-disparity noctua-filter)
 target_compile_definitions(terrain_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                            NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# noctua-detect on synthetic corridors rendered by the test itself: its own executable.
+noctua_add_test(detect_cli_test SOURCES detect_cli_test.cpp LIBS cli_helpers noctua_io)
+add_dependencies(detect_cli_test noctua-detect)
+target_compile_definitions(detect_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

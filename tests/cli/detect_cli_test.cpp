@@ -1,0 +1,204 @@
+// noctua-detect as a user runs it: a synthetic corridor rendered in the test
+// (floor, side walls, a far wall and a box-shaped obstacle on one side, with the
+// camera model in the disparity's sidecar) -> every method steers to the free
+// side; detector boxes get their depth and path flag; bad input is a one-line
+// error naming file, key and value (exit 2); --resume / --overwrite behave as
+// in the other tools.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "cli_helpers.hpp"
+#include "io/disparity_codec.hpp"
+#include "io/image_io.hpp"
+
+namespace noctua::cli_test {
+namespace {
+using nlohmann::json;
+
+// Camera: 160 x 120, f = 100 px, B = 0.1 m (f B = 10 px m), 0.3 m above the floor.
+constexpr int kW = 160, kH = 120;
+constexpr double kF = 100, kCx = 79.5, kCy = 59.5, kB = 0.1, kHeight = 0.3;
+
+// Nearest surface along each pixel's ray (camera frame, x right, y down): the
+// floor, walls at x = -2.5 / +2.5 m, a far wall at z = 10 m and the obstacle's
+// front face at z = 1 m spanning x in [x0, x1] from the floor to 0.6 m above the
+// camera (the whole row band). obstacle_left: x in [-2.5, 0.1] (the left window
+// and two thirds of the centre one), else mirrored.
+cv::Mat corridor(bool obstacle_left) {
+  const double x0 = obstacle_left ? -2.5 : -0.1, x1 = obstacle_left ? 0.1 : 2.5;
+  cv::Mat d(kH, kW, CV_32FC1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const double x = (u - kCx) / kF, y = (v - kCy) / kF;  // ray (x, y, 1): t = depth z
+      double z = 10;
+      if (y > 0) z = std::min(z, kHeight / y);
+      if (x < 0) z = std::min(z, -2.5 / x);
+      if (x > 0) z = std::min(z, 2.5 / x);
+      if (1.0 < z && x >= x0 && x <= x1 && y >= -0.6 && y <= kHeight) z = 1.0;
+      d.at<float>(v, u) = float(kF * kB / z);
+    }
+  return d;
+}
+
+void write_disparity(const std::string& path, const cv::Mat& d, bool with_sidecar = true) {
+  io::write_disparity(path, d, io::DisparityEncoding::float_exr());
+  if (!with_sidecar) return;
+  const json cam{{"width", d.cols}, {"height", d.rows}, {"fx", kF},        {"fy", kF},   {"cx", kCx},
+                 {"cy", kCy},       {"baseline_m", kB}, {"doffs", 0.0},    {"level", 0}};
+  write_file(path + ".json", json{{"kind", "disparity"}, {"level", 0}, {"disparity_units", "px"}, {"camera", cam}}.dump());
+}
+
+class cli_test_detect : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::string input;
+  void SetUp() override {
+    input = dir / "disp";
+    write_disparity(input + "/obst_left.exr", corridor(true));
+    write_disparity(input + "/obst_right.exr", corridor(false));
+  }
+  // The band stops above the near floor (its disparity reaches 20 px); T = 9 px
+  // lies between the walls' largest disparity (3.2 px) and the obstacle's 10.
+  std::vector<std::string> args(const std::string& out, const std::string& method) const {
+    return {"--input", input, "--out", out, "--avoid.method", method, "--avoid.threshold_px", "9",
+            "--avoid.band_bottom", "0.6"};
+  }
+};
+
+TEST_F(cli_test_detect, CorridorObstacleOnOneSideSteersToTheFreeSide) {
+  for (const std::string method : {"mean", "threshold", "multi_threshold"}) {
+    const std::string out = dir / ("det-" + method);
+    const RunResult r = run_tool("noctua-detect", args(out, method));
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    EXPECT_EQ(r.json()["done"], 2);
+    const json left = read_json(out + "/obst_left.json"), right = read_json(out + "/obst_right.json");
+    EXPECT_EQ(left["avoidance"]["decision"], "right") << method;
+    EXPECT_EQ(right["avoidance"]["decision"], "left") << method;
+    EXPECT_EQ(left["avoidance"]["method"], method);
+    EXPECT_EQ(left["avoidance"]["window"], 2);
+    // Angle of the right window's centre column: atan((133 - 79.5) / 100).
+    EXPECT_NEAR(left["avoidance"]["steer_angle_rad"].get<double>(), std::atan((133 - kCx) / kF), 1e-9) << method;
+    EXPECT_LT(right["avoidance"]["steer_angle_rad"].get<double>(), 0);
+    ASSERT_EQ(left["avoidance"]["windows"].size(), 3u);
+    EXPECT_TRUE(left["avoidance"]["windows"][1]["blocked"].get<bool>()) << method;
+    EXPECT_EQ(left["avoidance"]["windows"][0]["y1"], 72);
+    EXPECT_TRUE(left.contains("provenance"));
+    EXPECT_FALSE(left.contains("obstacles"));  // segmentation and tracking are not in the tool yet
+    const cv::Mat overlay = io::read_image(out + "/obst_left.overlay.png");
+    EXPECT_EQ(overlay.cols, kW);
+    EXPECT_GT(overlay.rows, kH);  // the colour bar below
+    EXPECT_EQ(read_json(out + "/obst_left.overlay.png.json")["kind"], "detection_overlay");
+  }
+  // Five windows and a wider centre choose the free side as well.
+  std::vector<std::string> five = args(dir / "det5", "threshold");
+  five.insert(five.end(), {"--avoid.windows", "5", "--avoid.centre_ratio", "1.5"});
+  const RunResult r = run_tool("noctua-detect", five);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(read_json(dir / "det5/obst_left.json")["avoidance"]["decision"], "right");
+  EXPECT_EQ(read_json(dir / "det5/obst_right.json")["avoidance"]["decision"], "left");
+  EXPECT_EQ(read_json(dir / "det5/obst_left.json")["avoidance"]["windows"].size(), 5u);
+}
+
+TEST_F(cli_test_detect, DetectorBoxesGetDepthAndPath) {
+  // The obstacle's face (1 m) straight ahead, and a box on the far wall (10 m) right of the corridor.
+  write_file(dir / "boxes.json", R"({"frames": {"obst_left": [
+      {"label": "crate", "score": 0.9, "box": [60, 45, 85, 70]},
+      {"label": "door", "box": [92, 10, 102, 30]}], "elsewhere": []}})");
+  std::vector<std::string> a = args(dir / "det", "threshold");
+  a.insert(a.end(), {"--boxes", dir / "boxes.json"});
+  const RunResult r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  const json boxes = read_json(dir / "det/obst_left.json")["boxes"];
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[0]["label"], "crate");
+  EXPECT_EQ(boxes[0]["pixels"], 25 * 25);
+  EXPECT_NEAR(boxes[0]["median_depth_m"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(boxes[0]["mean_depth_m"].get<double>(), 1.0, 1e-6);
+  EXPECT_TRUE(boxes[0]["in_path"].get<bool>());
+  EXPECT_NEAR(boxes[1]["median_depth_m"].get<double>(), 10.0, 1e-5);
+  EXPECT_FALSE(boxes[1]["in_path"].get<bool>());  // 1.2-2.2 m right: outside the 0.8 m corridor
+  EXPECT_TRUE(boxes[1]["score"].is_null());
+  EXPECT_TRUE(read_json(dir / "det/obst_right.json")["boxes"].empty());
+}
+
+TEST_F(cli_test_detect, BadInputIsAOneLineErrorNamingFileKeyAndValue) {
+  // A disparity without its sidecar: no camera model.
+  write_disparity(dir / "bare/f.exr", corridor(true), false);
+  RunResult r = run_tool("noctua-detect", {dir / "bare/f.exr", "--out", dir / "o1"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {dir / "bare/f.exr.json", "camera = missing"});
+  // Bad box JSON: a box whose corners are swapped, and one that is no JSON at all.
+  write_file(dir / "bad.json", R"({"frames": {"obst_left": [{"box": [90, 10, 80, 20]}]}})");
+  std::vector<std::string> a = args(dir / "o2", "mean");
+  a.insert(a.end(), {"--boxes", dir / "bad.json"});
+  r = run_tool("noctua-detect", a);
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {dir / "bad.json", "frames.obst_left[0].box = [90,10,80,20]"});
+  write_file(dir / "broken.json", "{\"frames\": ");
+  a.back() = dir / "broken.json";
+  r = run_tool("noctua-detect", a);
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {dir / "broken.json"});
+  EXPECT_FALSE(exists(dir / "o2/obst_left.json"));
+  // Absurd window sizes: an even count, an empty band, windows narrower than a pixel.
+  r = run_tool("noctua-detect", {"--input", input, "--out", dir / "o3", "--avoid.windows", "4"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"avoid.windows = 4", "3 or 5"});
+  r = run_tool("noctua-detect", {"--input", input, "--out", dir / "o3", "--avoid.band_top", "0.7", "--avoid.band_bottom",
+                                 "0.6"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"avoid.band_bottom = 0.6"});
+  write_disparity(dir / "narrow/n.exr", cv::Mat(kH, 8, CV_32FC1, cv::Scalar(1.f)));
+  write_file(dir / "narrow/n.exr.json",
+             json{{"camera", {{"width", 8}, {"height", kH}, {"fx", kF}, {"fy", kF}, {"cx", 3.5}, {"cy", kCy},
+                              {"baseline_m", kB}, {"doffs", 0.0}, {"level", 0}}}}.dump());
+  r = run_tool("noctua-detect", {dir / "narrow/n.exr", "--out", dir / "o4", "--avoid.windows", "5",
+                                 "--avoid.centre_ratio", "8"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {dir / "narrow/n.exr", "avoid.windows = 5", "less than 1 px"});
+  EXPECT_FALSE(exists(dir / "o4/n.json"));
+}
+
+TEST_F(cli_test_detect, ResumeAndOverwriteLikeTheOtherTools) {
+  const std::string out = dir / "det";
+  ASSERT_EQ(run_tool("noctua-detect", args(out, "threshold")).exit_code, 0);
+  // Without --resume or --overwrite an existing output is an error.
+  RunResult r = run_tool("noctua-detect", args(out, "threshold"));
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"output exists", "--overwrite"});
+  std::vector<std::string> a = args(out, "threshold");
+  a.push_back("--resume");
+  r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(r.json()["skipped"], 2);
+  // Other options: --resume redoes the frames.
+  a = args(out, "mean");
+  a.push_back("--resume");
+  r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(r.json()["done"], 2);
+  EXPECT_EQ(read_json(out + "/obst_left.json")["avoidance"]["method"], "mean");
+  // A frame without its overlay sidecar is unfinished: resumed.
+  std::remove((out + "/obst_right.overlay.png.json").c_str());
+  r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(r.json()["done"], 1);
+  EXPECT_EQ(r.json()["skipped"], 1);
+  a = args(out, "mean");
+  a.push_back("--overwrite");
+  r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(r.json()["done"], 2);
+  // --shard 1/2 takes the second frame only.
+  a = args(dir / "shard", "mean");
+  a.insert(a.end(), {"--shard", "1/2"});
+  r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_FALSE(exists(dir / "shard/obst_left.json"));
+  EXPECT_TRUE(exists(dir / "shard/obst_right.json"));
+}
+
+}  // namespace
+}  // namespace noctua::cli_test
