@@ -5,6 +5,7 @@
 // not part of this tool yet.
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
