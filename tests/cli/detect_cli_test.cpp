@@ -101,6 +101,19 @@ TEST_F(cli_test_detect, CorridorObstacleOnOneSideSteersToTheFreeSide) {
   EXPECT_EQ(read_json(dir / "det5/obst_left.json")["avoidance"]["windows"].size(), 5u);
 }
 
+TEST_F(cli_test_detect, SameFilesForOneAndTwoThreads) {
+  for (const char* t : {"1", "2"}) {
+    std::vector<std::string> a = args(dir / (std::string("t") + t), "multi_threshold");
+    a.insert(a.end(), {"--threads", t});
+    ASSERT_EQ(run_tool("noctua-detect", a).exit_code, 0);
+  }
+  for (const std::string id : {"obst_left", "obst_right"}) {
+    EXPECT_EQ(without_timing(read_json(dir / ("t1/" + id + ".json"))),
+              without_timing(read_json(dir / ("t2/" + id + ".json"))));
+    EXPECT_TRUE(same_bytes(dir / ("t1/" + id + ".overlay.png"), dir / ("t2/" + id + ".overlay.png")));
+  }
+}
+
 TEST_F(cli_test_detect, DetectorBoxesGetDepthAndPath) {
   // The obstacle's face (1 m) straight ahead, and a box on the far wall (10 m) right of the corridor.
   write_file(dir / "boxes.json", R"({"frames": {"obst_left": [

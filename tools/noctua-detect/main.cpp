@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cfloat>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -213,7 +214,8 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
     rgb = left_background(f, side, cam.level, disp.size());
   } else {
     double lo = 0, hi = 0;
-    cv::minMaxLoc(disp, &lo, &hi, nullptr, nullptr, disp == disp);  // NaN != NaN: valid pixels only
+    const cv::Mat finite = (disp == disp) & (cv::abs(disp) <= FLT_MAX);  // NaN != NaN; inf is invalid too
+    cv::minMaxLoc(disp, &lo, &hi, nullptr, nullptr, finite);
     rgb = viz::colorize_with_legend(disp, 0, hi > 0 ? hi : 1, "px");
   }
   detect::draw_avoidance(rgb, avoid);
