@@ -114,6 +114,32 @@ TEST_F(cli_test_detect, SameFilesForOneAndTwoThreads) {
   }
 }
 
+TEST_F(cli_test_detect, OverlayOnTheManifestsLeftImage) {
+  // A manifest naming the frames' left images (grey ramps); the overlay draws on them at the disparity's size.
+  cv::Mat ramp(kH, kW, CV_8UC1);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) ramp.at<uint8_t>(v, u) = uint8_t(u + 40);
+  io::write_image(dir / "left/obst_left.png", ramp);
+  io::write_image(dir / "left/obst_right.png", ramp);
+  write_file(dir / "manifest.json", R"({"version": 1, "frames": [
+      {"id": "obst_left", "left": "left/obst_left.png", "right": "left/obst_left.png"},
+      {"id": "obst_right", "left": "left/obst_right.png", "right": "left/obst_right.png"}]})");
+  std::vector<std::string> a = args(dir / "det", "threshold");
+  a.insert(a.end(), {"--manifest", dir / "manifest.json", "--overlay.background", "left"});
+  RunResult r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  const cv::Mat overlay = io::read_image(dir / "det/obst_left.overlay.png");
+  ASSERT_EQ(overlay.size(), cv::Size(kW, kH));  // no colour bar on an image background
+  // Below the band nothing is drawn: the ramp, stretched to 0..255 (min 40 -> 0, max 199 -> 255).
+  EXPECT_EQ(overlay.at<cv::Vec3b>(110, 0), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(overlay.at<cv::Vec3b>(110, kW - 1), cv::Vec3b(255, 255, 255));
+  EXPECT_EQ(read_json(dir / "det/obst_left.overlay.png.json")["background"], "left");
+  // Without a manifest, nothing names the left image: a one-line error.
+  r = run_tool("noctua-detect", {input + "/obst_left.exr", "--out", dir / "det2", "--overlay.background", "left"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"obst_left.exr.json", "overlay.background = left"});
+}
+
 TEST_F(cli_test_detect, DetectorBoxesGetDepthAndPath) {
   // The obstacle's face (1 m) straight ahead, and a box on the far wall (10 m) right of the corridor.
   write_file(dir / "boxes.json", R"({"frames": {"obst_left": [
