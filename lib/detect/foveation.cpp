@@ -1,0 +1,190 @@
+#include "detect/foveation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+
+namespace noctua::detect {
+
+namespace {
+
+constexpr int kNodesPerChunk = 64;  // fixed: thread-count independent
+
+std::string violation(const std::string& key, double v, const std::string& why) {
+  std::ostringstream s;
+  s << key << " = " << v << ": " << why;
+  return s.str();
+}
+
+// Lower-middle median of buf[0, n) (reorders it).
+float median_of(float* buf, int n) {
+  float* mid = buf + (n - 1) / 2;
+  std::nth_element(buf, mid, buf + n);
+  return *mid;
+}
+
+template <class T>
+void gather_intensity(const cv::Mat& image, const int* px, int n, int width, float* out) {
+  for (int k = 0; k < n; ++k) out[k] = float(image.ptr<T>(px[k] / width)[px[k] % width]);
+}
+
+}  // namespace
+
+std::vector<std::string> FoveationOptions::violations(const std::string& p) const {
+  std::vector<std::string> v;
+  auto in = [&](const char* key, double x, double lo, double hi) {
+    if (!(x >= lo && x <= hi)) {
+      std::ostringstream w;
+      w << "must be in [" << lo << ", " << hi << "]";
+      v.push_back(violation(p + key, x, w.str()));
+    }
+  };
+  in("rings", rings, 1, 256);
+  in("sectors", sectors, 3, 1024);
+  in("fovea_radius_px", fovea_radius_px, 1, 1e5);
+  in("fovea_grid", fovea_grid, 1, 64);
+  in("centre_x", centre_x, -1, 1e5);
+  in("centre_y", centre_y, -1, 1e5);
+  in("min_valid_fraction", min_valid_fraction, 0, 1);
+  return v;
+}
+
+Foveation::Foveation(cv::Size size, const FoveationOptions& o) : opt_(o), size_(size) {
+  std::vector<std::string> bad = o.violations();
+  if (size.width <= 0 || size.height <= 0) {
+    std::ostringstream s;
+    s << "image size = " << size.width << "x" << size.height << ": must not be empty";
+    bad.push_back(s.str());
+  }
+  const bool heading = o.centre_x >= 0 && o.centre_y >= 0;
+  if (heading && (o.centre_x > size.width - 1 || o.centre_y > size.height - 1))
+    bad.push_back(violation("fovea.centre_x", o.centre_x, "the heading point must lie inside the image"));
+  throw_violations("fovea", bad);
+
+  centre_ = heading ? cv::Point2d(o.centre_x, o.centre_y) : cv::Point2d((size.width - 1) / 2.0, (size.height - 1) / 2.0);
+  const double r0 = o.fovea_radius_px;
+  double rmax = 0;
+  for (int v : {0, size.height - 1})
+    for (int u : {0, size.width - 1}) rmax = std::max(rmax, std::hypot(u - centre_.x, v - centre_.y));
+  rmax = std::max(rmax + 0.5, r0 * (1 + 1e-9));
+  const double ring_scale = o.rings / std::log(rmax / r0);
+  const int lp = o.rings * o.sectors, fg = o.fovea_grid;
+  const int n_nodes = lp + fg * fg;
+  const double cell = 2 * r0 / fg;
+
+  map_.create(size, CV_32SC1);
+  count_.assign(size_t(n_nodes), 0);
+  for (int v = 0; v < size.height; ++v) {
+    int* row = map_.ptr<int>(v);
+    for (int u = 0; u < size.width; ++u) {
+      const double x = u - centre_.x, y = v - centre_.y, r = std::hypot(x, y);
+      int node;
+      if (r < r0) {
+        const int gx = std::clamp(int(std::floor((x + r0) / cell)), 0, fg - 1);
+        const int gy = std::clamp(int(std::floor((y + r0) / cell)), 0, fg - 1);
+        node = lp + gy * fg + gx;
+      } else {
+        const int ring = std::clamp(int(std::floor(ring_scale * std::log(r / r0))), 0, o.rings - 1);
+        const int sector = std::clamp(int(std::floor(o.sectors * (std::atan2(y, x) + M_PI) / (2 * M_PI))), 0, o.sectors - 1);
+        node = ring * o.sectors + sector;
+      }
+      row[u] = node;
+      ++count_[size_t(node)];
+    }
+  }
+  // Counting sort of the pixels by node: each node's list ascends (row-major).
+  start_.assign(size_t(n_nodes) + 1, 0);
+  for (int n = 0; n < n_nodes; ++n) start_[size_t(n) + 1] = start_[size_t(n)] + count_[size_t(n)];
+  order_.resize(size_t(size.area()));
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  for (int v = 0; v < size.height; ++v) {
+    const int* row = map_.ptr<int>(v);
+    for (int u = 0; u < size.width; ++u) order_[size_t(fill[size_t(row[u])]++)] = v * size.width + u;
+  }
+
+  auto active = [&](int n) { return count_[size_t(n)] > 0; };
+  auto add = [&](int a, int b) {
+    if (a != b && active(a) && active(b)) edges_.emplace_back(std::min(a, b), std::max(a, b));
+  };
+  for (int ring = 0; ring < o.rings; ++ring)
+    for (int s = 0; s < o.sectors; ++s) {
+      const int n = ring * o.sectors + s;
+      if (ring + 1 < o.rings) add(n, n + o.sectors);
+      add(n, ring * o.sectors + (s + 1) % o.sectors);
+    }
+  for (int gy = 0; gy < fg; ++gy)
+    for (int gx = 0; gx < fg; ++gx) {
+      const int n = lp + gy * fg + gx;
+      if (gx + 1 < fg) add(n, n + 1);
+      if (gy + 1 < fg) add(n, n + fg);
+    }
+  // Fovea <-> ring 0 where their pixels touch (the disc's rim is not a grid line).
+  for (int v = 0; v < size.height; ++v) {
+    const int* row = map_.ptr<int>(v);
+    const int* below = v + 1 < size.height ? map_.ptr<int>(v + 1) : nullptr;
+    for (int u = 0; u < size.width; ++u) {
+      const int a = row[u];
+      for (int b : {u + 1 < size.width ? row[u + 1] : a, below ? below[u] : a})
+        if ((a >= lp) != (b >= lp)) add(a, b);
+    }
+  }
+  std::sort(edges_.begin(), edges_.end());
+  edges_.erase(std::unique(edges_.begin(), edges_.end()), edges_.end());
+
+  for (int first = 0; first < n_nodes; first += kNodesPerChunk) {
+    const int last = std::min(n_nodes, first + kNodesPerChunk);
+    int biggest = 0;
+    for (int n = first; n < last; ++n) biggest = std::max(biggest, count_[size_t(n)]);
+    chunks_.emplace_back(first, last);
+    gather_.emplace_back(size_t(biggest) * 2);
+  }
+}
+
+void Foveation::foveate(const cv::Mat& image, const cv::Mat& disparity, FoveatedNodes& out) const {
+  const int depth = image.depth();
+  if (image.channels() != 1 || (depth != CV_8U && depth != CV_16U && depth != CV_32F))
+    throw_usage("fovea", "", "image type", cv::typeToString(image.type()), "must be one channel 8U, 16U or 32F");
+  if (disparity.type() != CV_32FC1)
+    throw_usage("fovea", "", "disparity type", cv::typeToString(disparity.type()), "must be CV_32FC1");
+  if (image.size() != size_ || disparity.size() != size_) {
+    std::ostringstream s;
+    s << image.cols << "x" << image.rows << " / " << disparity.cols << "x" << disparity.rows;
+    std::ostringstream w;
+    w << "image and disparity must be " << size_.width << "x" << size_.height << " (the foveation's geometry)";
+    throw_usage("fovea", "", "size", s.str(), w.str());
+  }
+  const size_t n_nodes = count_.size();
+  out.intensity.resize(n_nodes);
+  out.disparity.resize(n_nodes);
+  out.valid.resize(n_nodes);
+  const int width = size_.width;
+  parallel_for_each_index(chunks_.size(), [&](size_t c) {
+    float* ibuf = gather_[c].data();
+    float* dbuf = ibuf + gather_[c].size() / 2;
+    for (int n = chunks_[c].first; n < chunks_[c].second; ++n) {
+      const int cnt = count_[size_t(n)];
+      const int* px = pixels(n);
+      if (cnt == 0) {
+        out.intensity[size_t(n)] = out.disparity[size_t(n)] = NAN;
+        out.valid[size_t(n)] = 0;
+        continue;
+      }
+      if (depth == CV_8U) gather_intensity<uint8_t>(image, px, cnt, width, ibuf);
+      else if (depth == CV_16U) gather_intensity<uint16_t>(image, px, cnt, width, ibuf);
+      else gather_intensity<float>(image, px, cnt, width, ibuf);
+      out.intensity[size_t(n)] = median_of(ibuf, cnt);
+      int nv = 0;
+      for (int k = 0; k < cnt; ++k) {
+        const float d = disparity.ptr<float>(px[k] / width)[px[k] % width];
+        if (std::isfinite(d)) dbuf[nv++] = d;
+      }
+      out.valid[size_t(n)] = nv;
+      out.disparity[size_t(n)] = nv > 0 && nv >= opt_.min_valid_fraction * cnt ? median_of(dbuf, nv) : NAN;
+    }
+  });
+}
+
+}  // namespace noctua::detect
