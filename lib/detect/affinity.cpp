@@ -45,6 +45,7 @@ std::vector<std::string> AffinityOptions::violations(const std::string& p) const
   in("terminal_weight", terminal_weight, 0, 1e6);
   in("contrast_full", contrast_full, 1e-3, 1e3);
   in("min_spread_px", min_spread_px, 1e-3, 1e4);
+  in("reference_quantile", reference_quantile, 0, 0.5);
   if (!(intensity_alpha + disparity_alpha > 0))
     v.push_back(violation(p + "disparity_alpha", disparity_alpha, "intensity_alpha + disparity_alpha must be > 0"));
   return v;
@@ -73,6 +74,9 @@ void terminal_links(const FoveatedNodes& nodes, const std::vector<int>& members,
   for (int n : members)
     if (std::isfinite(nodes.disparity[size_t(n)])) scratch.push_back(nodes.disparity[size_t(n)]);
   if (scratch.empty()) return;
+  auto at = scratch.begin() + ptrdiff_t(o.reference_quantile * double(scratch.size() - 1));
+  std::nth_element(scratch.begin(), at, scratch.end());
+  const float ref = *at;
   const float med = lower_median(scratch);
   for (float& d : scratch) d = std::abs(d - med);
   const double spread = std::max(1.4826 * double(lower_median(scratch)), o.min_spread_px);
@@ -80,7 +84,7 @@ void terminal_links(const FoveatedNodes& nodes, const std::vector<int>& members,
   for (size_t k = 0; k < members.size(); ++k) {
     const float d = nodes.disparity[size_t(members[k])];
     if (!std::isfinite(d)) continue;
-    const double t = std::clamp(2 * (d - med) / spread / o.contrast_full - 1, -1.0, 1.0);
+    const double t = std::clamp(2 * (d - ref) / spread / o.contrast_full - 1, -1.0, 1.0);
     source[k] = cap * std::max(t, 0.0);
     sink[k] = cap * std::max(-t, 0.0);
   }

@@ -14,8 +14,9 @@
 // and rests on intensity alone. With alpha_I = 0 such an edge gets 0.
 //
 // Terminal links, for the nodes of one region being split (mincut_segmentation
-// recomputes them per region): the reference is the median m and the spread
-// s = max(1.4826 MAD, min_spread_px) of the region's node disparities. Node i
+// recomputes them per region): the reference m is the reference_quantile
+// quantile (lower element) of the region's node disparities, the spread
+// s = max(1.4826 MAD, min_spread_px) with the MAD about their median. Node i
 // with disparity gets the contrast z_i = (d_i - m) / s and
 //   t_i = clamp(2 z_i / contrast_full - 1, -1, 1),
 //   source capacity = terminal_weight (alpha_I + alpha_D) max(t_i, 0),
@@ -25,8 +26,13 @@
 // background needs its own pull: with links only for the near nodes, putting
 // every node on the source side would cost nothing.
 // Why relative to the distribution: in the VISTA setting the background fills
-// most of the view, so the median is the background's disparity and an obstacle
-// is what stands out from it towards the camera; an absolute disparity would need
+// most of the view, so a low quantile is the background's disparity and an
+// obstacle is what stands out from it towards the camera. A quantile below the
+// median, not the median, so that a region holding a near and a farther object
+// (the first cut takes every near node) can still be split when the farther one
+// is the smaller part (down to reference_quantile of the nodes): with the
+// median the larger object would be the reference and the smaller, farther one
+// could never lean to the source. An absolute disparity would need
 // retuning for every rig and speed. The robust spread makes the bias scale-free
 // (a near obstacle on a deep scene and on a shallow one lean alike), and
 // min_spread_px keeps matcher noise on a flat background from being amplified
@@ -51,6 +57,7 @@ struct AffinityOptions {
   double terminal_weight = 1;    // terminal capacity at full contrast, in units of alpha_I + alpha_D
   double contrast_full = 3;      // contrast (in robust spreads) at which a terminal link saturates
   double min_spread_px = 0.5;    // floor of the robust disparity spread, px
+  double reference_quantile = 0.25;  // quantile of the region's disparities taken as the far reference
 
   template <class V>
   void visit(V& v) {
@@ -64,6 +71,8 @@ struct AffinityOptions {
       Meta("Terminal capacity at full contrast, in units of the largest edge weight").range(0, 1e6));
     v("contrast_full", contrast_full, Meta("Disparity contrast (robust spreads) at which terminal links saturate").range(1e-3, 1e3));
     v("min_spread_px", min_spread_px, Meta("Floor of the robust disparity spread for the terminal links").in("px").range(1e-3, 1e4));
+    v("reference_quantile", reference_quantile,
+      Meta("Quantile of the region's node disparities that terminal links take as the far reference").range(0, 0.5));
   }
   // Every violation "<prefix><key> = <value>: <why>": the ranges above and
   // intensity_alpha + disparity_alpha > 0.

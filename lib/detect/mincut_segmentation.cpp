@@ -119,28 +119,71 @@ void segment_nodes(const Foveation& fov, const FoveatedNodes& nodes, const std::
     }
     if (n_source < o.min_region_nodes || m - n_source < o.min_region_nodes) continue;
 
-    double cut = 0, vol_source = 0, vol_sink = 0;
-    for (int k = 0; k < m; ++k) {
-      (s.side[size_t(k)] ? vol_source : vol_sink) += s.degree[size_t(k)];
+    // The source side's connected parts (edges within the region), found in
+    // ascending node order; each kept part becomes a region.
+    auto for_neighbours = [&](int k, auto&& fn) {
       const int n = s.members[size_t(k)];
       for (int a = s.adj_start[size_t(n)]; a < s.adj_start[size_t(n) + 1]; ++a) {
         const auto& e = edges[size_t(s.adj[size_t(a)])];
         const int other = e.first == n ? e.second : e.first;
-        if (other > n && out.label[size_t(other)] == r && s.side[size_t(s.local[size_t(other)])] != s.side[size_t(k)])
-          cut += weights[size_t(s.adj[size_t(a)])];
+        if (out.label[size_t(other)] == r) fn(s.local[size_t(other)], weights[size_t(s.adj[size_t(a)])]);
       }
+    };
+    s.component.assign(size_t(m), -1);
+    s.parts.clear();  // (size, first local index) per part
+    for (int k0 = 0; k0 < m; ++k0) {
+      if (!s.side[size_t(k0)] || s.component[size_t(k0)] >= 0) continue;
+      const int id = int(s.parts.size());
+      int count = 0;
+      s.stack.assign(1, k0);
+      s.component[size_t(k0)] = id;
+      while (!s.stack.empty()) {
+        const int k = s.stack.back();
+        s.stack.pop_back();
+        ++count;
+        for_neighbours(k, [&](int q, double) {
+          if (s.side[size_t(q)] && s.component[size_t(q)] < 0) s.component[size_t(q)] = id, s.stack.push_back(q);
+        });
+      }
+      s.parts.emplace_back(count, k0);
+    }
+    // Largest parts first (ties: the first found), as many as max_regions
+    // allows; smaller or surplus parts go back to the sink side.
+    s.order.resize(s.parts.size());
+    for (size_t p = 0; p < s.parts.size(); ++p) s.order[p] = int(p);
+    std::stable_sort(s.order.begin(), s.order.end(), [&](int a, int b) { return s.parts[size_t(a)].first > s.parts[size_t(b)].first; });
+    s.new_id.assign(s.parts.size(), -1);
+    int next = out.regions;
+    for (int p : s.order)
+      if (s.parts[size_t(p)].first >= o.min_region_nodes && next < o.max_regions) s.new_id[size_t(p)] = next++;
+    n_source = 0;
+    for (int k = 0; k < m; ++k) {
+      if (s.side[size_t(k)] && s.new_id[size_t(s.component[size_t(k)])] < 0) s.side[size_t(k)] = 0;
+      n_source += s.side[size_t(k)];
+    }
+    if (n_source == 0 || m - n_source < o.min_region_nodes) continue;
+
+    double cut = 0, vol_source = 0, vol_sink = 0;
+    for (int k = 0; k < m; ++k) {
+      (s.side[size_t(k)] ? vol_source : vol_sink) += s.degree[size_t(k)];
+      for_neighbours(k, [&](int q, double w) {
+        if (q > k && s.side[size_t(q)] != s.side[size_t(k)]) cut += w;
+      });
     }
     const double vol = std::min(vol_source, vol_sink);
     const double cost = vol > 0 ? cut / vol : std::numeric_limits<double>::infinity();
     if (!(cost <= o.max_cut_cost)) continue;
 
-    const int id = out.regions++;
-    for (int k = 0; k < m; ++k)
-      if (s.side[size_t(k)]) out.label[size_t(s.members[size_t(k)])] = id;
     sizes[size_t(r)] = m - n_source;
-    sizes.push_back(n_source);
     s.finished[size_t(r)] = 0;
-    s.finished.push_back(0);
+    for (int id = out.regions; id < next; ++id) sizes.push_back(0), s.finished.push_back(0);
+    for (int k = 0; k < m; ++k)
+      if (s.side[size_t(k)]) {
+        const int id = s.new_id[size_t(s.component[size_t(k)])];
+        out.label[size_t(s.members[size_t(k)])] = id;
+        ++sizes[size_t(id)];
+      }
+    out.regions = next;
     out.split_costs.push_back(cost);
   }
 }

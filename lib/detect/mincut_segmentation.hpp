@@ -6,18 +6,23 @@
 // unfinished region with the most nodes (ties: the lower id), build its graph
 // (its nodes, the affinity edges between them with capacity w_ij both ways, the
 // terminal links of affinity.hpp computed from this region's disparities) and
-// cut it. The source side (near) becomes a new region, the sink side keeps the
-// id. The split is refused, and the region finished, when
-//  - either side has fewer than min_region_nodes nodes (this includes a cut that
-//    leaves one side empty: nothing stands out), or
+// cut it. Each connected part of the source side (near) becomes a new region,
+// largest first, as long as max_regions allows and the part has at least
+// min_region_nodes nodes; the other parts go back to the sink side, which keeps
+// the id. Parts, not the whole side, because the first cut takes every near
+// thing at once, and two obstacles apart in the image are two obstacles (a
+// region holding both could not be split later when the farther is the smaller).
+// The split is refused, and the region finished, when
+//  - a side has fewer than min_region_nodes nodes or no part is kept (this
+//    includes a cut that leaves one side empty: nothing stands out), or
 //  - the normalised cut cost exceeds max_cut_cost: the affinity weight of the
 //    cut edges over the smaller side's volume (sum over its nodes of the weights
 //    of their edges within the region), in [0, 1]. A cut along a real depth edge
 //    crosses weak edges only; one through a smooth surface crosses strong ones,
 //    so the ratio separates them independently of the region's size.
 // It stops when there are max_regions regions or every region is finished.
-// Ties of the max-flow go to the sink (background). A region may consist of
-// several connected parts (both sides of a cut are kept whole).
+// Ties of the max-flow go to the sink (background). The sink side is kept
+// whole, so a background region may consist of several parts.
 //
 // Deterministic and serial: the node graph is small (hundreds to a few thousand
 // nodes); the parallel part of the chain is foveation.
@@ -56,7 +61,7 @@ struct SegmentationOptions {
 struct Segmentation {
   std::vector<int> label;          // per node: region id in [0, regions), -1 for inactive nodes
   int regions = 0;
-  std::vector<double> split_costs;  // normalised cut cost of each accepted split, in order
+  std::vector<double> split_costs;  // normalised cut cost of each accepted split (of the kept parts), in order
 };
 
 // Reused buffers (the max-flow graph is allocated once per geometry).
@@ -70,6 +75,8 @@ struct SegmentationScratch {
   std::vector<double> source, sink, degree;
   std::vector<float> disparities;
   std::vector<char> side, finished;
+  std::vector<int> component, stack, order, new_id;
+  std::vector<std::pair<int, int>> parts;
   std::vector<int> adj_start, adj;  // CSR of the foveation's edges (edge index per incidence)
 };
 
