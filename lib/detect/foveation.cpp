@@ -26,9 +26,14 @@ float median_of(float* buf, int n) {
   return *mid;
 }
 
+// Gathers the pixels px[0, n) of `image` (continuous: a row-major index is an
+// element offset) into out; returns their sum.
 template <class T>
-void gather_intensity(const cv::Mat& image, const int* px, int n, int width, float* out) {
-  for (int k = 0; k < n; ++k) out[k] = float(image.ptr<T>(px[k] / width)[px[k] % width]);
+double gather_intensity(const cv::Mat& image, const int* px, int n, float* out) {
+  const T* base = image.ptr<T>();
+  double sum = 0;
+  for (int k = 0; k < n; ++k) sum += out[k] = float(base[px[k]]);
+  return sum;
 }
 
 }  // namespace
@@ -156,11 +161,15 @@ void Foveation::foveate(const cv::Mat& image, const cv::Mat& disparity, Foveated
     w << "image and disparity must be " << size_.width << "x" << size_.height << " (the foveation's geometry)";
     throw_usage("fovea", "", "size", s.str(), w.str());
   }
+  // Views (ROIs) are copied once so that a pixel index is an element offset.
+  const cv::Mat img = image.isContinuous() ? image : image.clone();
+  const cv::Mat dsp = disparity.isContinuous() ? disparity : disparity.clone();
   const size_t n_nodes = count_.size();
   out.intensity.resize(n_nodes);
+  out.intensity_sum.resize(n_nodes);
   out.disparity.resize(n_nodes);
   out.valid.resize(n_nodes);
-  const int width = size_.width;
+  const float* dbase = dsp.ptr<float>();
   parallel_for_each_index(chunks_.size(), [&](size_t c) {
     float* ibuf = gather_[c].data();
     float* dbuf = ibuf + gather_[c].size() / 2;
@@ -169,16 +178,29 @@ void Foveation::foveate(const cv::Mat& image, const cv::Mat& disparity, Foveated
       const int* px = pixels(n);
       if (cnt == 0) {
         out.intensity[size_t(n)] = out.disparity[size_t(n)] = NAN;
+        out.intensity_sum[size_t(n)] = 0;
         out.valid[size_t(n)] = 0;
         continue;
       }
-      if (depth == CV_8U) gather_intensity<uint8_t>(image, px, cnt, width, ibuf);
-      else if (depth == CV_16U) gather_intensity<uint16_t>(image, px, cnt, width, ibuf);
-      else gather_intensity<float>(image, px, cnt, width, ibuf);
-      out.intensity[size_t(n)] = median_of(ibuf, cnt);
+      if (depth == CV_8U) {
+        // 8-bit: a histogram gives the same lower median in O(n + 256), without
+        // nth_element's passes over the node's pixels.
+        int hist[256] = {};
+        const uint8_t* base = img.ptr<uint8_t>();
+        double sum = 0;
+        for (int k = 0; k < cnt; ++k) ++hist[base[px[k]]], sum += base[px[k]];
+        int value = 0;
+        for (int seen = hist[0]; seen <= (cnt - 1) / 2;) seen += hist[++value];
+        out.intensity_sum[size_t(n)] = sum;
+        out.intensity[size_t(n)] = float(value);
+      } else {
+        out.intensity_sum[size_t(n)] = depth == CV_16U ? gather_intensity<uint16_t>(img, px, cnt, ibuf)
+                                                       : gather_intensity<float>(img, px, cnt, ibuf);
+        out.intensity[size_t(n)] = median_of(ibuf, cnt);
+      }
       int nv = 0;
       for (int k = 0; k < cnt; ++k) {
-        const float d = disparity.ptr<float>(px[k] / width)[px[k] % width];
+        const float d = dbase[px[k]];
         if (std::isfinite(d)) dbuf[nv++] = d;
       }
       out.valid[size_t(n)] = nv;

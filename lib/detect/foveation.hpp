@@ -69,6 +69,7 @@ struct FoveationOptions {
 // Per-frame node features, caller-owned and reused across frames.
 struct FoveatedNodes {
   std::vector<float> intensity;  // median intensity, input units (NaN: inactive node)
+  std::vector<double> intensity_sum;  // sum of the pixels' intensities (region means)
   std::vector<float> disparity;  // median valid disparity, px (NaN: none)
   std::vector<int> valid;        // pixels with a finite disparity
 };

@@ -22,14 +22,6 @@ double lower_median(std::vector<float>& v) {
   return *mid;
 }
 
-double pixel_value(const cv::Mat& image, int v, int u) {
-  switch (image.depth()) {
-    case CV_8U: return image.ptr<uint8_t>(v)[u];
-    case CV_16U: return image.ptr<uint16_t>(v)[u];
-    default: return image.ptr<float>(v)[u];
-  }
-}
-
 cv::Vec3d back_project(double u, double v, double d, const stereo::StereoGeometry& g) {
   const double z = g.fx * g.baseline_m / (d + g.doffs);
   return {(u - g.cx) * z / g.fx, (v - g.cy) * z / g.fy, z};
@@ -55,47 +47,48 @@ std::vector<std::string> RegionOptions::violations(const std::string& p) const {
 }
 
 std::vector<ObstacleObservation> region_obstacles(const Foveation& fov, const FoveatedNodes& nodes,
-                                                  const Segmentation& seg, const cv::Mat& image,
-                                                  const cv::Mat& disparity, const stereo::StereoGeometry& g,
+                                                  const Segmentation& seg, const cv::Mat& disparity, const stereo::StereoGeometry& g,
                                                   const RegionOptions& o, RegionScratch& s,
                                                   std::vector<RegionSummary>* summaries) {
   std::vector<std::string> bad = o.violations();
   for (const std::string& v : g.violations()) bad.push_back("geometry." + v);
   throw_violations("region", bad);
   const cv::Size size = fov.image_size();
-  if (image.size() != size || disparity.size() != size || disparity.type() != CV_32FC1 || image.channels() != 1 ||
-      int(seg.label.size()) != fov.nodes())
-    throw_usage("region", "", "inputs", "", "image, disparity (CV_32FC1) and segmentation must match the foveation");
+  if (disparity.size() != size || disparity.type() != CV_32FC1 || int(seg.label.size()) != fov.nodes())
+    throw_usage("region", "", "inputs", "", "disparity (CV_32FC1) and segmentation must match the foveation");
 
   const int R = seg.regions, W = size.width, H = size.height;
-  s.pixel_label.resize(size_t(size.area()));
+  if (int(nodes.intensity_sum.size()) != fov.nodes())
+    throw_usage("region", "", "nodes", std::to_string(nodes.intensity_sum.size()), "must come from this foveation");
   s.intensity_sum.assign(size_t(R), 0.0);
   s.pixels.assign(size_t(R), 0);
+  for (int n = 0; n < fov.nodes(); ++n) {
+    const int r = seg.label[size_t(n)];
+    if (r < 0) continue;
+    s.intensity_sum[size_t(r)] += nodes.intensity_sum[size_t(n)];
+    s.pixels[size_t(r)] += fov.pixel_count(n);
+  }
+  s.pixel_label.resize(size_t(size.area()));
   for (int v = 0; v < H; ++v) {
     const int* node = fov.node_map().ptr<int>(v);
-    for (int u = 0; u < W; ++u) {
-      const int r = seg.label[size_t(node[u])];
-      s.pixel_label[size_t(v * W + u)] = r;
-      if (r < 0) continue;
-      s.intensity_sum[size_t(r)] += pixel_value(image, v, u);
-      ++s.pixels[size_t(r)];
-    }
+    int* lab = s.pixel_label.data() + size_t(v) * size_t(W);
+    for (int u = 0; u < W; ++u) lab[u] = seg.label[size_t(node[u])];
   }
   s.boundary.resize(size_t(std::max(R, int(s.boundary.size()))));
   for (int r = 0; r < R; ++r) s.boundary[size_t(r)].clear();
-  for (int v = 0; v < H; ++v)
+  // Pixels with a 4-neighbour of another region (every pixel's node is active,
+  // so labels are >= 0; the image border has no neighbour beyond it).
+  for (int v = 0; v < H; ++v) {
+    const int* lab = s.pixel_label.data() + size_t(v) * size_t(W);
+    const int* up = v > 0 ? lab - W : nullptr;
+    const int* down = v + 1 < H ? lab + W : nullptr;
     for (int u = 0; u < W; ++u) {
-      const int r = s.pixel_label[size_t(v * W + u)];
-      if (r < 0) continue;
-      bool edge = false;
-      for (const auto& [du, dv] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
-        const int uu = u + du, vv = v + dv;
-        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
-        const int q = s.pixel_label[size_t(vv * W + uu)];
-        edge |= q >= 0 && q != r;
-      }
+      const int r = lab[u];
+      const bool edge = (u > 0 && lab[u - 1] != r) || (u + 1 < W && lab[u + 1] != r) || (up && up[u] != r) ||
+                        (down && down[u] != r);
       if (edge) s.boundary[size_t(r)].emplace_back(u, v);
     }
+  }
 
   std::vector<ObstacleObservation> out;
   if (summaries) summaries->clear();

@@ -79,7 +79,7 @@ struct RegionSummary {
 };
 
 struct RegionScratch {
-  std::vector<int> pixel_label;                 // region per pixel (row-major)
+  std::vector<int> pixel_label;                  // region per pixel (row-major)
   std::vector<std::vector<cv::Point>> boundary;  // boundary pixels per region
   std::vector<double> intensity_sum;
   std::vector<int> pixels;
@@ -88,11 +88,11 @@ struct RegionScratch {
 };
 
 // Obstacles of `seg` in region order; `summaries` (optional) gets one entry per
-// region. image / disparity as given to fov.foveate for `nodes`. Throws a usage
+// region. `disparity` as given to fov.foveate for `nodes`. Throws a usage
 // Error for violations of `options` or `geometry`.
 std::vector<ObstacleObservation> region_obstacles(const Foveation& fov, const FoveatedNodes& nodes,
-                                                  const Segmentation& seg, const cv::Mat& image,
-                                                  const cv::Mat& disparity, const stereo::StereoGeometry& geometry,
+                                                  const Segmentation& seg, const cv::Mat& disparity,
+                                                  const stereo::StereoGeometry& geometry,
                                                   const RegionOptions& options, RegionScratch& scratch,
                                                   std::vector<RegionSummary>* summaries = nullptr);
 

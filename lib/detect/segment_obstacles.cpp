@@ -34,7 +34,7 @@ std::vector<ObstacleObservation> segment_obstacles(const cv::Mat& image, const c
   fov.foveate(image, disparity, s.nodes);
   edge_weights(s.nodes, fov.edges(), o.affinity, s.weights);
   segment_nodes(fov, s.nodes, s.weights, o.affinity, o.segment, s.segmentation_scratch, s.segmentation);
-  return region_obstacles(fov, s.nodes, s.segmentation, image, disparity, geometry, o.region, s.region_scratch,
+  return region_obstacles(fov, s.nodes, s.segmentation, disparity, geometry, o.region, s.region_scratch,
                           &s.summaries);
 }
 

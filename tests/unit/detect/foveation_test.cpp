@@ -3,6 +3,7 @@
 // values are known per node; the same nodes for 1 and 2 threads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -122,6 +123,36 @@ TEST(Foveation, MediansPerNode) {
     if (g.pixel_count(n) >= 8) {
       EXPECT_TRUE(std::isnan(out.disparity[size_t(n)])) << n;
     }
+}
+
+TEST(Foveation, SameMedianForEveryIntensityType) {
+  // Random 8-bit values (the histogram path) as 8U, 16U and 32F: every node's
+  // median is the lower middle of its sorted pixels, whatever the type.
+  const cv::Size size(160, 120);
+  cv::Mat u8(size, CV_8UC1);
+  cv::RNG(5).fill(u8, cv::RNG::UNIFORM, 0, 256);
+  cv::Mat u16, f32;
+  u8.convertTo(u16, CV_16U);
+  u8.convertTo(f32, CV_32F);
+  const Foveation f(size, FoveationOptions{});
+  const cv::Mat disp(size, CV_32FC1, cv::Scalar(1));
+  FoveatedNodes a, b, c;
+  f.foveate(u8, disp, a);
+  f.foveate(u16, disp, b);
+  f.foveate(f32, disp, c);
+  for (int n = 0; n < f.nodes(); ++n) {
+    if (f.pixel_count(n) == 0) continue;
+    std::vector<int> v;
+    double sum = 0;
+    for (int k = 0; k < f.pixel_count(n); ++k) v.push_back(u8.data[f.pixels(n)[k]]), sum += v.back();
+    std::sort(v.begin(), v.end());
+    const float want = float(v[(v.size() - 1) / 2]);
+    EXPECT_EQ(a.intensity[size_t(n)], want) << n;
+    EXPECT_EQ(b.intensity[size_t(n)], want) << n;
+    EXPECT_EQ(c.intensity[size_t(n)], want) << n;
+    EXPECT_EQ(a.intensity_sum[size_t(n)], sum) << n;
+    EXPECT_EQ(c.intensity_sum[size_t(n)], sum) << n;
+  }
 }
 
 TEST(Foveation, SameNodesForOneAndTwoThreads) {

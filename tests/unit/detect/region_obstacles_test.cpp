@@ -55,7 +55,7 @@ struct Fixture {
     FoveatedNodes nodes;
     chain.foveation->foveate(frame.image, disparity, nodes);
     RegionScratch rs;
-    return region_obstacles(*chain.foveation, nodes, chain.segmentation, frame.image, disparity, frame.cam, o, rs, &sums);
+    return region_obstacles(*chain.foveation, nodes, chain.segmentation, disparity, frame.cam, o, rs, &sums);
   }
 };
 
