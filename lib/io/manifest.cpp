@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "io/json_file.hpp"
+#include "io/pose_json.hpp"
 
 namespace noctua::io {
 namespace fs = std::filesystem;
@@ -129,6 +130,21 @@ Sequence single_pair(const std::string& left, const std::string& right) {
   f.right = right;
   seq.frames.push_back(std::move(f));
   return seq;
+}
+
+std::vector<std::optional<Rigid>> camera_poses(const Sequence& seq) {
+  std::optional<Rigid> rig_from_cam;
+  if (seq.rig.is_object() && seq.rig.contains("rig_from_left_camera"))
+    rig_from_cam = pose_from_json(seq.rig["rig_from_left_camera"], seq.source, "rig.rig_from_left_camera");
+  std::vector<std::optional<Rigid>> out(seq.frames.size());
+  for (size_t i = 0; i < seq.frames.size(); ++i) {
+    if (seq.frames[i].pose.is_null()) continue;
+    if (!rig_from_cam)
+      throw_usage("", seq.source, "rig.rig_from_left_camera", "missing",
+                  "poses are world_from_rig; the left camera's mount is needed to move between frames");
+    out[i] = pose_from_json(seq.frames[i].pose, seq.source, "frames[" + std::to_string(i) + "].pose") * *rig_from_cam;
+  }
+  return out;
 }
 
 }  // namespace noctua::io

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/rigid.hpp"
+
 namespace noctua::io {
 
 struct Frame {
@@ -37,6 +39,11 @@ Sequence read_manifest(const std::string& path);
 Sequence sequence_from_globs(const std::string& left_glob, const std::string& right_glob);
 // One pair; id is the left file's stem.
 Sequence single_pair(const std::string& left, const std::string& right);
+
+// world_from_left_camera of each frame: frames[i].pose * rig.rig_from_left_camera,
+// nullopt for a frame without a pose. Throws a usage Error (naming `seq.source`)
+// when some frame has a pose but the rig's mount is missing, or a pose is bad.
+std::vector<std::optional<Rigid>> camera_poses(const Sequence& seq);
 
 // An id usable as a relative output path: non-empty, no "..", not absolute.
 void check_frame_id(const std::string& id, const std::string& source);

@@ -61,9 +61,10 @@ class cli_test_detect : public ::testing::Test {
   }
   // The band stops above the near floor (its disparity reaches 20 px); T = 9 px
   // lies between the walls' largest disparity (3.2 px) and the obstacle's 10.
+  // Decisions only: these frames have no left images or times for the VISTA chain.
   std::vector<std::string> args(const std::string& out, const std::string& method) const {
     return {"--input", input, "--out", out, "--avoid.method", method, "--avoid.threshold_px", "9",
-            "--avoid.band_bottom", "0.6"};
+            "--avoid.band_bottom", "0.6", "--set", "obstacles=false"};
   }
 };
 
@@ -135,7 +136,8 @@ TEST_F(cli_test_detect, OverlayOnTheManifestsLeftImage) {
   EXPECT_EQ(overlay.at<cv::Vec3b>(110, kW - 1), cv::Vec3b(255, 255, 255));
   EXPECT_EQ(read_json(dir / "det/obst_left.overlay.png.json")["background"], "left");
   // Without a manifest, nothing names the left image: a one-line error.
-  r = run_tool("noctua-detect", {input + "/obst_left.exr", "--out", dir / "det2", "--overlay.background", "left"});
+  r = run_tool("noctua-detect", {input + "/obst_left.exr", "--out", dir / "det2", "--overlay.background", "left",
+                                 "--set", "obstacles=false"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {"obst_left.exr.json", "overlay.background = left"});
 }
@@ -182,11 +184,11 @@ TEST_F(cli_test_detect, BadInputIsAOneLineErrorNamingFileKeyAndValue) {
   expect_one_line_naming(r, {dir / "broken.json"});
   EXPECT_FALSE(exists(dir / "o2/obst_left.json"));
   // Absurd window sizes: an even count, an empty band, windows narrower than a pixel.
-  r = run_tool("noctua-detect", {"--input", input, "--out", dir / "o3", "--avoid.windows", "4"});
+  r = run_tool("noctua-detect", {"--input", input, "--out", dir / "o3", "--avoid.windows", "4", "--set", "obstacles=false"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {"avoid.windows = 4", "3 or 5"});
   r = run_tool("noctua-detect", {"--input", input, "--out", dir / "o3", "--avoid.band_top", "0.7", "--avoid.band_bottom",
-                                 "0.6"});
+                                 "0.6", "--set", "obstacles=false"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {"avoid.band_bottom = 0.6"});
   write_disparity(dir / "narrow/n.exr", cv::Mat(kH, 8, CV_32FC1, cv::Scalar(1.f)));
@@ -194,7 +196,7 @@ TEST_F(cli_test_detect, BadInputIsAOneLineErrorNamingFileKeyAndValue) {
              json{{"camera", {{"width", 8}, {"height", kH}, {"fx", kF}, {"fy", kF}, {"cx", 3.5}, {"cy", kCy},
                               {"baseline_m", kB}, {"doffs", 0.0}, {"level", 0}}}}.dump());
   r = run_tool("noctua-detect", {dir / "narrow/n.exr", "--out", dir / "o4", "--avoid.windows", "5",
-                                 "--avoid.centre_ratio", "8"});
+                                 "--avoid.centre_ratio", "8", "--set", "obstacles=false"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {dir / "narrow/n.exr", "avoid.windows = 5", "less than 1 px"});
   EXPECT_FALSE(exists(dir / "o4/n.json"));

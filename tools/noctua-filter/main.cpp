@@ -136,18 +136,10 @@ std::vector<FrameFiles> list_input(const OptionSet& o) {
   if (!o.get_string("manifest").empty()) {
     const std::string m = o.get_string("manifest");
     const io::Sequence seq = io::read_manifest(m);
-    std::optional<Rigid> rig_from_cam;
-    if (seq.rig.is_object() && seq.rig.contains("rig_from_left_camera"))
-      rig_from_cam = io::pose_from_json(seq.rig["rig_from_left_camera"], m, "rig.rig_from_left_camera");
+    const std::vector<std::optional<Rigid>> poses = io::camera_poses(seq);
     for (size_t i = 0; i < seq.frames.size(); ++i) {
       FrameFiles f = files(seq.frames[i].id);
-      if (!seq.frames[i].pose.is_null()) {
-        const std::string key = "frames[" + std::to_string(i) + "].pose";
-        if (!rig_from_cam)
-          throw_usage("noctua-filter", m, "rig.rig_from_left_camera", "missing",
-                      "poses are world_from_rig; the left camera's mount is needed to move between frames");
-        f.world_from_camera = io::pose_from_json(seq.frames[i].pose, m, key) * *rig_from_cam;
-      }
+      f.world_from_camera = poses[i];
       out.push_back(std::move(f));
     }
     return out;
