@@ -14,19 +14,28 @@
 // and rests on intensity alone. With alpha_I = 0 such an edge gets 0.
 //
 // Terminal links, for the nodes of one region being split (mincut_segmentation
-// recomputes them per region): the reference m is the reference_quantile
-// quantile (lower element) of the region's node disparities, the spread
-// s = max(1.4826 MAD, min_spread_px) with the MAD about their median. Node i
-// with disparity gets the contrast z_i = (d_i - m) / s and
+// recomputes them per region), from each node's disparity residual r_i:
+//  - plane_reference on: r_i = d_i - (a u_i + b v_i + c), (u_i, v_i) the node's
+//    pixel centroid, the plane fitted robustly to the region's node disparities
+//    (iteratively reweighted least squares, Tukey's biweight at 4.685 robust
+//    spreads, from the constant plane at the reference quantile). Disparity is
+//    linear in (u, v) on any plane, so the ground under a low-flying or driving
+//    camera (a disparity gradient from the horizon down) is one plane and an
+//    obstacle standing on it is what is nearer than the plane at its pixels;
+//    against a constant, the nearer ground would lean foreground instead.
+//  - off: r_i = d_i.
+// The reference m is the reference_quantile quantile (lower element) of the
+// residuals, the spread s = max(1.4826 MAD, min_spread_px) with the MAD about
+// their median. Node i with disparity gets the contrast z_i = (r_i - m) / s and
 //   t_i = clamp(2 z_i / contrast_full - 1, -1, 1),
 //   source capacity = terminal_weight (alpha_I + alpha_D) max(t_i, 0),
-//   sink capacity   = terminal_weight (alpha_I + alpha_D) max(-t_i, 0).
+//   sink capacity   = terminal_weight (alpha_I + alpha_D) max(-t_i, 0),
 // so nodes at or beyond the reference (far) pull fully to the background, nodes
 // contrast_full spreads nearer fully to the foreground, neutral half-way. The
 // background needs its own pull: with links only for the near nodes, putting
 // every node on the source side would cost nothing.
 // Why relative to the distribution: in the VISTA setting the background fills
-// most of the view, so a low quantile is the background's disparity and an
+// most of the view, so a low quantile is the background's residual and an
 // obstacle is what stands out from it towards the camera. A quantile below the
 // median, not the median, so that a region holding a near and a farther object
 // (the first cut takes every near node) can still be split when the farther one
@@ -57,7 +66,8 @@ struct AffinityOptions {
   double terminal_weight = 1;    // terminal capacity at full contrast, in units of alpha_I + alpha_D
   double contrast_full = 3;      // contrast (in robust spreads) at which a terminal link saturates
   double min_spread_px = 0.5;    // floor of the robust disparity spread, px
-  double reference_quantile = 0.25;  // quantile of the region's disparities taken as the far reference
+  double reference_quantile = 0.25;  // quantile of the region's residuals taken as the far reference
+  bool plane_reference = true;       // residuals about the region's robust disparity plane (off: about 0)
 
   template <class V>
   void visit(V& v) {
@@ -72,7 +82,9 @@ struct AffinityOptions {
     v("contrast_full", contrast_full, Meta("Disparity contrast (robust spreads) at which terminal links saturate").range(1e-3, 1e3));
     v("min_spread_px", min_spread_px, Meta("Floor of the robust disparity spread for the terminal links").in("px").range(1e-3, 1e4));
     v("reference_quantile", reference_quantile,
-      Meta("Quantile of the region's node disparities that terminal links take as the far reference").range(0, 0.5));
+      Meta("Quantile of the region's node disparity residuals that terminal links take as the far reference").range(0, 0.5));
+    v("plane_reference", plane_reference,
+      Meta("Terminal links from disparity residuals about the region's robust plane (off: the disparities themselves)"));
   }
   // Every violation "<prefix><key> = <value>: <why>": the ranges above and
   // intensity_alpha + disparity_alpha > 0.
@@ -83,10 +95,18 @@ struct AffinityOptions {
 void edge_weights(const FoveatedNodes& nodes, const std::vector<std::pair<int, int>>& edges,
                   const AffinityOptions& options, std::vector<double>& weights);
 
-// Terminal capacities of the nodes `members` (indices into nodes), written to
-// source[k], sink[k] for members[k]. `scratch` holds the disparities while the
-// median is taken (caller-owned, reused).
-void terminal_links(const FoveatedNodes& nodes, const std::vector<int>& members, const AffinityOptions& options,
-                    std::vector<double>& source, std::vector<double>& sink, std::vector<float>& scratch);
+// Reused buffers of terminal_links.
+struct TerminalScratch {
+  std::vector<int> index;       // members with a disparity (positions in members)
+  std::vector<float> residual;  // their residuals
+  std::vector<float> values;    // quantile work buffer
+};
+
+// Terminal capacities of the nodes `members` (indices into nodes; `centres` the
+// nodes' pixel centroids, Foveation::centroids), written to source[k], sink[k]
+// for members[k].
+void terminal_links(const FoveatedNodes& nodes, const std::vector<cv::Point2f>& centres, const std::vector<int>& members,
+                    const AffinityOptions& options, std::vector<double>& source, std::vector<double>& sink,
+                    TerminalScratch& scratch);
 
 }  // namespace noctua::detect

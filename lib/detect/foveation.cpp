@@ -110,6 +110,14 @@ Foveation::Foveation(cv::Size size, const FoveationOptions& o) : opt_(o), size_(
     for (int u = 0; u < size.width; ++u) order_[size_t(fill[size_t(row[u])]++)] = v * size.width + u;
   }
 
+  centroid_.assign(size_t(n_nodes), cv::Point2f(NAN, NAN));
+  for (int n = 0; n < n_nodes; ++n) {
+    if (count_[size_t(n)] == 0) continue;
+    double su = 0, sv = 0;
+    for (int k = start_[size_t(n)]; k < start_[size_t(n) + 1]; ++k) su += order_[size_t(k)] % size.width, sv += order_[size_t(k)] / size.width;
+    centroid_[size_t(n)] = cv::Point2f(float(su / count_[size_t(n)]), float(sv / count_[size_t(n)]));
+  }
+
   auto active = [&](int n) { return count_[size_t(n)] > 0; };
   auto add = [&](int a, int b) {
     if (a != b && active(a) && active(b)) edges_.emplace_back(std::min(a, b), std::max(a, b));

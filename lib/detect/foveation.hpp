@@ -91,6 +91,8 @@ class Foveation {
   const int* pixels(int n) const { return order_.data() + start_[size_t(n)]; }
   // The node of every pixel (CV_32SC1, image size).
   const cv::Mat& node_map() const { return map_; }
+  // Pixel centroid of every node (NaN for inactive nodes).
+  const std::vector<cv::Point2f>& centroids() const { return centroid_; }
   // Neighbour pairs (i < j), sorted.
   const std::vector<std::pair<int, int>>& edges() const { return edges_; }
 
@@ -105,6 +107,7 @@ class Foveation {
   cv::Point2d centre_;
   cv::Mat map_;
   std::vector<int> count_, start_, order_;
+  std::vector<cv::Point2f> centroid_;
   std::vector<std::pair<int, int>> edges_;
   std::vector<std::pair<int, int>> chunks_;  // [first, last) node ranges, fixed
   // Per-chunk gather buffers sized to the chunk's largest node: no allocation

@@ -93,7 +93,7 @@ void segment_nodes(const Foveation& fov, const FoveatedNodes& nodes, const std::
     for (int n = 0; n < n_nodes; ++n)
       if (out.label[size_t(n)] == r) s.local[size_t(n)] = int(s.members.size()), s.members.push_back(n);
     const int m = int(s.members.size());
-    terminal_links(nodes, s.members, affinity, s.source, s.sink, s.disparities);
+    terminal_links(nodes, fov.centroids(), s.members, affinity, s.source, s.sink, s.terminal);
 
     auto& g = *s.graph;
     g.reset();

@@ -73,7 +73,7 @@ struct SegmentationScratch {
   int graph_nodes = 0, graph_edges = 0;
   std::vector<int> members, local;
   std::vector<double> source, sink, degree;
-  std::vector<float> disparities;
+  TerminalScratch terminal;
   std::vector<char> side, finished;
   std::vector<int> component, stack, order, new_id;
   std::vector<std::pair<int, int>> parts;

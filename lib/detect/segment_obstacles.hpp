@@ -9,7 +9,7 @@
 //   affinity.intensity_alpha, affinity.intensity_mu, affinity.intensity_sigma,
 //   affinity.disparity_alpha, affinity.disparity_mu, affinity.disparity_sigma,
 //   affinity.terminal_weight, affinity.contrast_full, affinity.min_spread_px,
-//   affinity.reference_quantile,
+//   affinity.reference_quantile, affinity.plane_reference,
 //   segment.max_regions, segment.min_region_nodes, segment.max_cut_cost,
 //   region.max_boundary_var_px2, region.min_boundary_nodes,
 //   region.max_region_fraction, region.min_contrast_px, region.sigma_d_px.

@@ -86,6 +86,25 @@ TEST(SegmentObstacles, HeadingPointOffCentre) {
   EXPECT_NEAR(obs[0].centre_m[1], box.y, 0.05);
 }
 
+TEST(SegmentObstacles, BoxOnATiltedBackgroundAgainstItsPlane) {
+  // The background's disparity grows from 4 px at the top row to 28 px at the
+  // bottom (a plane); the box (32 px) stands out of it. Against the plane the
+  // box is the one obstacle; against a constant reference the near part of the
+  // background leans foreground as well and is what the first cut takes.
+  const Box box{0.2, 0.1, 2.5, 0.5, 0.5, 190};
+  const auto f = detect_test::box_frame({box}, 5, 0.25, 640, 480, 7, 0.05);
+  SegmentScratch s;
+  const auto obs = segment_obstacles(f.image, f.disparity, f.cam, SegmentObstaclesOptions{}, s);
+  ASSERT_EQ(obs.size(), 1u);
+  EXPECT_NEAR(obs[0].centre_m[2], box.z, 0.1);
+  EXPECT_NEAR(obs[0].centre_m[0], box.x, 0.05);
+  SegmentObstaclesOptions flat;
+  flat.affinity.plane_reference = false;
+  flat.segment.max_regions = 2;
+  const auto flat_obs = segment_obstacles(f.image, f.disparity, f.cam, flat, s);
+  EXPECT_TRUE(flat_obs.empty() || std::abs(flat_obs[0].centre_m[0] - box.x) > 0.2);
+}
+
 TEST(SegmentObstacles, OptionsDeclareDottedKeys) {
   OptionSet set;
   declare_options(set, "", SegmentObstaclesOptions{});

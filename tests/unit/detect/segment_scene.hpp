@@ -36,14 +36,17 @@ inline cv::Mat texture(int cols, int rows, double amplitude, uint64_t seed) {
   return t;
 }
 
+// slope_px_per_row tilts the background: its disparity grows by this much per
+// image row below the centre row (a plane, as the ground seen from above).
 inline Frame box_frame(const std::vector<Box>& boxes, double background_z = 20, double noise_px = 0.25,
-                       int cols = 640, int rows = 480, uint64_t seed = 7) {
+                       int cols = 640, int rows = 480, uint64_t seed = 7, double slope_px_per_row = 0) {
   Frame f;
   f.cam.cx = (cols - 1) / 2.0, f.cam.cy = (rows - 1) / 2.0;
   const double fb = f.cam.fx * f.cam.baseline_m;
   cv::Mat grey = texture(cols, rows, 25, seed) + 110;
   const cv::Mat fine = texture(cols, rows, 8, seed + 1);
-  cv::Mat depth(rows, cols, CV_64FC1, cv::Scalar(background_z));
+  cv::Mat depth(rows, cols, CV_64FC1);
+  for (int v = 0; v < rows; ++v) depth.row(v).setTo(fb / (fb / background_z + slope_px_per_row * (v - f.cam.cy)));
   for (const Box& b : boxes) {
     const double u0 = f.cam.cx + (b.x - b.w / 2) * f.cam.fx / b.z, u1 = f.cam.cx + (b.x + b.w / 2) * f.cam.fx / b.z;
     const double v0 = f.cam.cy + (b.y - b.h / 2) * f.cam.fy / b.z, v1 = f.cam.cy + (b.y + b.h / 2) * f.cam.fy / b.z;
