@@ -99,6 +99,8 @@ class Foveation {
   // Fills `out` from `image` (one channel CV_8U, CV_16U or CV_32F) and
   // `disparity` (CV_32FC1, NaN = none), both of the geometry's size. Parallel
   // over fixed chunks of nodes (results do not depend on the thread count).
+  // Uses the object's gather buffers: one call at a time per object (one
+  // Foveation per concurrently processed stream).
   void foveate(const cv::Mat& image, const cv::Mat& disparity, FoveatedNodes& out) const;
 
  private:
