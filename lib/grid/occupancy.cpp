@@ -17,6 +17,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRowsPerChunk = 8;        // disparity rows per task (fixed: thread-count independent)
 constexpr size_t kPointsPerChunk = 4096;
+constexpr int kBatch = 64;
+constexpr size_t kApplyBlock = 64;  // voxels of a layer tested for marks together  // pixel rays set up before they are walked
 
 std::string violation(const std::string& key, double v, const std::string& why) {
   std::ostringstream s;
@@ -64,7 +66,8 @@ std::vector<std::string> OccupancyOptions::violations(const std::string& p) cons
 }
 
 struct OccupancyMap::Ray {
-  cv::Vec3d o, d;        // origin and unit direction, map frame
+  cv::Vec3d d;           // unit direction, map frame (the origin is origin_)
+  double inv[3] = {0, 0, 0};  // 1 / d per axis (inf where d is 0)
   double t0 = 0, t1 = 0;  // traversal interval, m along d
   double r = -1, s = 0;   // measured range and its sigma (r < 0: no hit)
   double free_end = kInf;  // voxels ending before this are free
@@ -82,30 +85,66 @@ OccupancyMap::OccupancyMap(const OccupancyOptions& options)
   }
   geo_ = GridGeometry::from_extent({opt_.x_min, opt_.y_min, opt_.z_min}, {opt_.x_max, opt_.y_max, opt_.z_max},
                                    opt_.resolution_m);
+  code_zero_ = codec_.encode(0);
   log_odds_.assign(geo_.size(), std::numeric_limits<float>::quiet_NaN());
   marks_.assign(geo_.size(), 0);
 }
 
-uint8_t OccupancyMap::hit_code(double te, double tx, double r, double steps_per_m) const {
-  if (te <= r && r <= tx) return 255;  // L_hit
-  const bool front = tx < r;
-  if (steps_per_m <= 0) return front ? 1 : codec_.encode(0);
-  const size_t k = size_t((front ? r - tx : te - r) * steps_per_m + 0.5);
-  if (k >= front_codes_.size()) return front ? 1 : codec_.encode(0);
-  return front ? front_codes_[k] : behind_codes_[k];
+// A ray after dda_begin, with what its walk needs of the sensor model.
+struct OccupancyMap::SetRay {
+  DdaState st;
+  double free_end = kInf, min_clear = 0, r = -1;
+  double steps_per_m = 0;  // hit table steps per metre of range (0: s = 0)
+};
+
+bool OccupancyMap::set_up(const Ray& ray, SetRay& out) const {
+  if (!dda_begin(geo_, origin_, ray.d, ray.inv, ray.t0, ray.t1, out.st)) return false;
+  out.free_end = ray.free_end, out.min_clear = ray.min_clear, out.r = ray.r;
+  out.steps_per_m = ray.s > 0 ? kHitTableSteps / ray.s : 0;
+  return true;
 }
 
 void OccupancyMap::cast(const Ray& ray) {
-  uint8_t* marks = marks_.data();
-  const double steps_per_m = ray.s > 0 ? kHitTableSteps / ray.s : 0;  // table steps per metre of range
-  traverse(geo_, ray.o, ray.d, ray.t0, ray.t1, [&](size_t idx, double te, double tx) {
-    if (tx < ray.free_end) {
+  SetRay sr;
+  if (set_up(ray, sr)) walk(sr);
+}
+
+void OccupancyMap::walk(const SetRay& ray) {
+  // Locals, not fields: a mark store may alias anything, which would reload them per voxel.
+  uint8_t* const marks = marks_.data();
+  const double free_end = ray.free_end, min_clear = ray.min_clear, r = ray.r;
+  if (r < 0) {
+    dda_walk(geo_, ray.st, [&](size_t idx, double, double tx) {
+      if (tx > min_clear) mark_max(marks + idx, 1);
+      return true;
+    });
+    return;
+  }
+  const uint8_t* const front = front_codes_.data();
+  const uint8_t* const behind = behind_codes_.data();
+  const size_t n_codes = front_codes_.size();
+  const uint8_t code0 = code_zero_;
+  const double steps_per_m = ray.steps_per_m;
+  dda_walk(geo_, ray.st, [&](size_t idx, double te, double tx) {
+    if (tx < free_end) {
       // A hit closer than min_clear_m starts its traversal early; the free
       // voxels on the way are not updated.
-      if (tx > ray.min_clear) mark_max(marks + idx, 1);
-    } else {
-      mark_max(marks + idx, hit_code(te, tx, ray.r, steps_per_m));
+      if (tx > min_clear) mark_max(marks + idx, 1);
+      return true;
     }
+    // The hit model: L_hit in the voxel holding r, tabulated codes by distance
+    // from r in front of and behind it, L_miss / no update beyond the table.
+    uint8_t code;
+    if (te <= r && r <= tx) {
+      code = 255;
+    } else if (tx < r) {
+      const size_t k = steps_per_m > 0 ? size_t((r - tx) * steps_per_m + 0.5) : n_codes;
+      code = k < n_codes ? front[k] : 1;
+    } else {
+      const size_t k = steps_per_m > 0 ? size_t((te - r) * steps_per_m + 0.5) : n_codes;
+      code = k < n_codes ? behind[k] : code0;
+    }
+    mark_max(marks + idx, code);
     return true;
   });
 }
@@ -119,19 +158,28 @@ size_t OccupancyMap::apply(int z0, int z1) {
     const size_t base = (size_t(z0) + k) * layer;
     float* L = log_odds_.data() + base;
     uint8_t* m = marks_.data() + base;
+    float decode[256];  // a local copy: the stores to m may alias the codec's table
+    for (int c = 0; c < 256; ++c) decode[c] = codec_.decode(uint8_t(c));
     size_t c = 0;
-    for (size_t i = 0; i < layer; i += 8) {
-      uint64_t word = 0;
-      const size_t n = std::min<size_t>(8, layer - i);
-      std::memcpy(&word, m + i, n);
-      if (!word) continue;  // most voxels of a layer are untouched
-      for (size_t j = i; j < i + n; ++j) {
-        if (!m[j]) continue;
-        const float prev = std::isnan(L[j]) ? 0.f : L[j];
-        L[j] = std::clamp(prev + codec_.decode(m[j]), lo, hi);
-        m[j] = 0;
-        ++c;
+    for (size_t i = 0; i < layer; i += kApplyBlock) {
+      const size_t n = std::min(kApplyBlock, layer - i);
+      uint64_t any = 0;
+      for (size_t j = 0; j < n; j += 8) {
+        uint64_t word = 0;
+        std::memcpy(&word, m + i + j, std::min<size_t>(8, n - j));
+        any |= word;
       }
+      if (!any) continue;  // most voxels of a layer are untouched
+      // Without a branch per voxel (whether a voxel in a touched block is marked
+      // is unpredictable): code 0 keeps the value, NaN (never observed) included.
+      for (size_t j = i; j < i + n; ++j) {
+        const uint8_t code = m[j];
+        const float prev = std::isnan(L[j]) ? 0.f : L[j];
+        const float next = std::clamp(prev + decode[code], lo, hi);
+        L[j] = code ? next : L[j];
+        c += code != 0;
+      }
+      std::memset(m + i, 0, n);
     }
     counts[k] = c;
   });
@@ -166,6 +214,7 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   const size_t chunks = size_t((rows + kRowsPerChunk - 1) / kRowsPerChunk);
   const cv::Matx33d& R = world_from_camera.R;
   const cv::Vec3d o = world_from_camera.t;
+  origin_.reset(geo_, o);
   const cv::Vec3d c0(R(0, 0), R(1, 0), R(2, 0)), c1(R(0, 1), R(1, 1), R(2, 1)), c2(R(0, 2), R(1, 2), R(2, 2));
   const double fb = cam.fx * cam.baseline_m;
   // Normalised image coordinates per column and row (no division per pixel).
@@ -192,9 +241,9 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     double norm = 1, r = 0, sr = 0;
     kind = classify(u, v, norm, r, sr);
     if (kind < 0) return false;
-    ray.o = o;
     ray.min_clear = opt_.min_clear_m;
     ray.d = (c0 * xn_of[size_t(u)] + c1 * yn_of[size_t(v)] + c2) * (1 / norm);
+    for (int a = 0; a < 3; ++a) ray.inv[a] = 1 / ray.d[a];
     ray.r = -1, ray.s = 0, ray.free_end = kInf;
     ray.t0 = opt_.min_clear_m;
     if (kind == 0) {
@@ -290,6 +339,13 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     ChunkSums& cs = sums[k];
     Ray ray;
     int kind = 0;
+    // Rays are set up kBatch at a time, then walked (see set_up).
+    SetRay batch[kBatch];
+    int n_set = 0;
+    auto flush = [&] {
+      for (int i = 0; i < n_set; ++i) walk(batch[i]);
+      n_set = 0;
+    };
     const int v1 = std::min(rows, int(k + 1) * kRowsPerChunk);
     for (int v = int(k) * kRowsPerChunk; v < v1; ++v)
       for (int u = 0; u < cols; ++u) {
@@ -310,8 +366,9 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
           if (kind == 0) ray.t0 = std::min(ray.t0, std::max(0.0, ray.free_end - geo_.resolution));
           if (ray.t1 <= ray.t0) continue;
         }
-        cast(ray);
+        if (set_up(ray, batch[n_set]) && ++n_set == kBatch) flush();
       }
+    flush();
   });
   FrameStats total;
   double z_lo = kInf, z_hi = -kInf;
@@ -329,11 +386,11 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
 
 FrameStats OccupancyMap::insert_points(const std::vector<cv::Point3f>& points, const cv::Vec3d& origin) {
   const size_t chunks = (points.size() + kPointsPerChunk - 1) / kPointsPerChunk;
+  origin_.reset(geo_, origin);
   std::vector<ChunkSums> sums(chunks);
   parallel_for_each_index(chunks, [&](size_t k) {
     ChunkSums& cs = sums[k];
     Ray ray;
-    ray.o = origin;
     ray.min_clear = opt_.min_clear_m;
     const size_t i1 = std::min(points.size(), (k + 1) * kPointsPerChunk);
     for (size_t i = k * kPointsPerChunk; i < i1; ++i) {
@@ -342,6 +399,7 @@ FrameStats OccupancyMap::insert_points(const std::vector<cv::Point3f>& points, c
       const double r = cv::norm(dv);
       if (!std::isfinite(r) || r <= 0) continue;
       ray.d = dv * (1 / r);
+      for (int a = 0; a < 3; ++a) ray.inv[a] = 1 / ray.d[a];
       ++cs.stats.rays;
       if (r <= opt_.max_range_m) {
         ray.r = r, ray.free_end = r, ray.t1 = r;

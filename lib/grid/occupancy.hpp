@@ -29,6 +29,7 @@
 
 #include "core/option_binding.hpp"
 #include "core/rigid.hpp"
+#include "grid/dda.hpp"
 #include "grid/grid_geometry.hpp"
 #include "grid/sensor_model.hpp"
 #include "stereo/range.hpp"
@@ -106,7 +107,11 @@ class OccupancyMap {
 
  private:
   struct Ray;
+  struct SetRay;
+  // cast = set_up + walk; split so a row of pixel rays is set up in one pass, then walked.
   void cast(const Ray& ray);
+  bool set_up(const Ray& ray, SetRay& out) const;
+  void walk(const SetRay& ray);
   // Adds the marked updates of voxel layers [z0, z1] and clears the marks.
   size_t apply(int z0, int z1);
 
@@ -117,7 +122,8 @@ class OccupancyMap {
   // sigmas, tabulated at 1/kHitTableSteps sigma (no exp per voxel), in front and behind.
   static constexpr int kHitTableSteps = 32;
   std::vector<uint8_t> front_codes_, behind_codes_;
-  uint8_t hit_code(double t_enter, double t_exit, double r, double steps_per_m) const;
+  uint8_t code_zero_ = 0;  // the code of a zero update (behind the hit region)
+  DdaOrigin origin_;       // of the frame being inserted
   std::vector<float> log_odds_;
   // Per-frame update codes, 0 between frames. Plain bytes accessed with GCC's
   // __atomic builtins while rays run (so the apply pass can scan 8 at a time).
