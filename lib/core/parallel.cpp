@@ -29,4 +29,8 @@ void parallel_for_each_index(size_t n, const std::function<void(size_t)>& fn) {
   });
 }
 
+size_t thread_slots() { return size_t(tbb::this_task_arena::max_concurrency()); }
+
+size_t thread_slot() { return size_t(tbb::this_task_arena::current_thread_index()); }
+
 }  // namespace noctua

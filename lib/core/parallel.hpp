@@ -18,4 +18,9 @@ void run_with_threads(int threads, const std::function<void()>& fn);
 // around a nested call stays this task's until it returns.
 void parallel_for_each_index(size_t n, const std::function<void(size_t)>& fn);
 
+// The number of threads of the calling TBB arena, and the calling thread's slot in
+// it, in [0, thread_slots()): for per-thread buffers merged deterministically later.
+size_t thread_slots();
+size_t thread_slot();
+
 }  // namespace noctua

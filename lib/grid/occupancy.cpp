@@ -18,7 +18,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRowsPerChunk = 8;        // disparity rows per task (fixed: thread-count independent)
 constexpr size_t kPointsPerChunk = 4096;
 constexpr int kBatch = 64;
-constexpr size_t kApplyBlock = 64;  // voxels of a layer tested for marks together  // pixel rays set up before they are walked
+constexpr size_t kApplyChunk = 4096;  // mark blocks per apply task  // pixel rays set up before they are walked
 
 std::string violation(const std::string& key, double v, const std::string& why) {
   std::ostringstream s;
@@ -26,19 +26,18 @@ std::string violation(const std::string& key, double v, const std::string& why) 
   return s.str();
 }
 
-// Atomic maximum on a plain byte: the order in which rays arrive cannot change
-// the result. The first load avoids writing (and so bouncing the cache line
-// between cores) in the common case of a voxel already marked, e.g. near the
-// camera where thousands of rays share voxels.
-inline void mark_max(uint8_t* m, uint8_t code) {
-  uint8_t cur = __atomic_load_n(m, __ATOMIC_RELAXED);
-  while (cur < code && !__atomic_compare_exchange_n(m, &cur, code, true, __ATOMIC_RELAXED, __ATOMIC_RELAXED)) {
-  }
+// The thread's marks: a plain maximum (no other thread writes this array) and
+// the block's flag, without a branch (whether a voxel is already marked is
+// unpredictable).
+inline void mark_max(uint8_t* marks, uint8_t* touched, size_t idx, uint8_t code, int shift) {
+  marks[idx] = std::max(marks[idx], code);
+  touched[idx >> shift] = 1;
 }
+
+typedef uint8_t Bytes16 __attribute__((vector_size(16)));
 
 struct ChunkSums {
   FrameStats stats;
-  double z_lo = kInf, z_hi = -kInf;  // z range of the chunk's rays (map frame)
 };
 
 }  // namespace
@@ -87,7 +86,6 @@ OccupancyMap::OccupancyMap(const OccupancyOptions& options)
                                    opt_.resolution_m);
   code_zero_ = codec_.encode(0);
   log_odds_.assign(geo_.size(), std::numeric_limits<float>::quiet_NaN());
-  marks_.assign(geo_.size(), 0);
 }
 
 // A ray after dda_begin, with what its walk needs of the sensor model.
@@ -104,18 +102,20 @@ bool OccupancyMap::set_up(const Ray& ray, SetRay& out) const {
   return true;
 }
 
-void OccupancyMap::cast(const Ray& ray) {
+void OccupancyMap::cast(const Ray& ray, size_t slot) {
   SetRay sr;
-  if (set_up(ray, sr)) walk(sr);
+  if (set_up(ray, sr)) walk(sr, slot);
 }
 
-void OccupancyMap::walk(const SetRay& ray) {
+void OccupancyMap::walk(const SetRay& ray, size_t slot) {
   // Locals, not fields: a mark store may alias anything, which would reload them per voxel.
-  uint8_t* const marks = marks_.data();
+  uint8_t* const marks = marks_[slot].data();
+  uint8_t* const touched = touched_[slot].data();
+  constexpr int shift = kMarkBlockShift;
   const double free_end = ray.free_end, min_clear = ray.min_clear, r = ray.r;
   if (r < 0) {
     dda_walk(geo_, ray.st, [&](size_t idx, double, double tx) {
-      if (tx > min_clear) mark_max(marks + idx, 1);
+      if (tx > min_clear) mark_max(marks, touched, idx, 1, shift);
       return true;
     });
     return;
@@ -129,7 +129,7 @@ void OccupancyMap::walk(const SetRay& ray) {
     if (tx < free_end) {
       // A hit closer than min_clear_m starts its traversal early; the free
       // voxels on the way are not updated.
-      if (tx > min_clear) mark_max(marks + idx, 1);
+      if (tx > min_clear) mark_max(marks, touched, idx, 1, shift);
       return true;
     }
     // The hit model: L_hit in the voxel holding r, tabulated codes by distance
@@ -144,42 +144,62 @@ void OccupancyMap::walk(const SetRay& ray) {
       const size_t k = steps_per_m > 0 ? size_t((te - r) * steps_per_m + 0.5) : n_codes;
       code = k < n_codes ? behind[k] : code0;
     }
-    mark_max(marks + idx, code);
+    mark_max(marks, touched, idx, code, shift);
     return true;
   });
 }
 
-size_t OccupancyMap::apply(int z0, int z1) {
-  if (z1 < z0) return 0;
-  const size_t layer = size_t(geo_.nx) * size_t(geo_.ny);
-  std::vector<size_t> counts(size_t(z1 - z0 + 1), 0);
+void OccupancyMap::prepare_marks() {
+  const size_t slots = thread_slots(), blocks = (geo_.size() >> kMarkBlockShift) + 1;
+  while (marks_.size() < slots) {
+    // Padded to whole blocks, so apply merges every block with full-width loops.
+    marks_.emplace_back(blocks << kMarkBlockShift, 0);
+    touched_.emplace_back(blocks, 0);
+  }
+}
+
+size_t OccupancyMap::apply() {
+  const size_t n_blocks = touched_.front().size();
+  constexpr size_t block = size_t(1) << kMarkBlockShift;
+  const size_t chunks = (n_blocks + kApplyChunk - 1) / kApplyChunk, slots = marks_.size();
+  std::vector<size_t> counts(chunks, 0);
   const float lo = codec_.clamp_lo(), hi = codec_.clamp_hi();
-  parallel_for_each_index(counts.size(), [&](size_t k) {
-    const size_t base = (size_t(z0) + k) * layer;
-    float* L = log_odds_.data() + base;
-    uint8_t* m = marks_.data() + base;
-    float decode[256];  // a local copy: the stores to m may alias the codec's table
+  parallel_for_each_index(chunks, [&](size_t k) {
+    float decode[256];  // a local copy: the stores to the marks may alias the codec's table
     for (int c = 0; c < 256; ++c) decode[c] = codec_.decode(uint8_t(c));
+    uint8_t code[block];
     size_t c = 0;
-    for (size_t i = 0; i < layer; i += kApplyBlock) {
-      const size_t n = std::min(kApplyBlock, layer - i);
-      uint64_t any = 0;
-      for (size_t j = 0; j < n; j += 8) {
-        uint64_t word = 0;
-        std::memcpy(&word, m + i + j, std::min<size_t>(8, n - j));
-        any |= word;
+    const size_t b1 = std::min(n_blocks, (k + 1) * kApplyChunk);
+    for (size_t b = k * kApplyChunk; b < b1; ++b) {
+      const size_t i0 = b * block, n = std::min(block, geo_.size() - std::min(geo_.size(), i0));
+      bool any = false;
+      std::fill(code, code + block, uint8_t(0));
+      for (size_t t = 0; t < slots; ++t) {
+        if (!touched_[t][b]) continue;
+        any = true;
+        uint8_t* m = marks_[t].data() + i0;
+        // 16 bytes at a time (GCC vector extension: pmaxub on x86; the byte loop
+        // is not vectorised, its pointers may alias).
+        for (size_t j = 0; j < block; j += 16) {
+          Bytes16 a, b;
+          std::memcpy(&a, code + j, 16);
+          std::memcpy(&b, m + j, 16);
+          a = a > b ? a : b;
+          std::memcpy(code + j, &a, 16);
+        }
+        std::memset(m, 0, block);
+        touched_[t][b] = 0;
       }
-      if (!any) continue;  // most voxels of a layer are untouched
-      // Without a branch per voxel (whether a voxel in a touched block is marked
+      if (!any) continue;  // most blocks are untouched
+      // Without a branch per voxel (whether a voxel of a touched block is marked
       // is unpredictable): code 0 keeps the value, NaN (never observed) included.
-      for (size_t j = i; j < i + n; ++j) {
-        const uint8_t code = m[j];
+      float* L = log_odds_.data() + i0;
+      for (size_t j = 0; j < n; ++j) {
         const float prev = std::isnan(L[j]) ? 0.f : L[j];
-        const float next = std::clamp(prev + decode[code], lo, hi);
-        L[j] = code ? next : L[j];
-        c += code != 0;
+        const float next = std::clamp(prev + decode[code[j]], lo, hi);
+        L[j] = code[j] ? next : L[j];
+        c += code[j] != 0;
       }
-      std::memset(m + i, 0, n);
     }
     counts[k] = c;
   });
@@ -215,6 +235,7 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   const cv::Matx33d& R = world_from_camera.R;
   const cv::Vec3d o = world_from_camera.t;
   origin_.reset(geo_, o);
+  prepare_marks();
   const cv::Vec3d c0(R(0, 0), R(1, 0), R(2, 0)), c1(R(0, 1), R(1, 1), R(2, 1)), c2(R(0, 2), R(1, 2), R(2, 2));
   const double fb = cam.fx * cam.baseline_m;
   // Normalised image coordinates per column and row (no division per pixel).
@@ -319,6 +340,7 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     parallel_for_each_index(tasks.size(), [&](size_t t) {
       const auto [k, j] = tasks[t];
       const int s = 2 << k;
+      const size_t slot = thread_slot();
       Ray ray;
       int kind;
       for (int i = 0; i < block_end[k].cols; ++i) {
@@ -330,20 +352,21 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
         ray.t0 = std::max(start, opt_.min_clear_m);
         ray.t1 = end;
         ray.r = -1, ray.free_end = kInf;
-        cast(ray);
+        cast(ray, slot);
       }
     });
   }
   std::vector<ChunkSums> sums(chunks);
   parallel_for_each_index(chunks, [&](size_t k) {
     ChunkSums& cs = sums[k];
+    const size_t slot = thread_slot();
     Ray ray;
     int kind = 0;
     // Rays are set up kBatch at a time, then walked (see set_up).
     SetRay batch[kBatch];
     int n_set = 0;
     auto flush = [&] {
-      for (int i = 0; i < n_set; ++i) walk(batch[i]);
+      for (int i = 0; i < n_set; ++i) walk(batch[i], slot);
       n_set = 0;
     };
     const int v1 = std::min(rows, int(k + 1) * kRowsPerChunk);
@@ -355,10 +378,6 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
         else if (kind == 1) ++cs.stats.far;
         else ++cs.stats.cleared_invalid;
         if (ray.t1 <= ray.t0) continue;
-        for (double t : {ray.t0, ray.t1}) {
-          const double zz = o[2] + t * ray.d[2];
-          cs.z_lo = std::min(cs.z_lo, zz), cs.z_hi = std::max(cs.z_hi, zz);
-        }
         if (bundle) {
           // Continue from the 2 x 2 block's ray; a hit region is always cast whole.
           const double start = block_end[0].at<float>(v / 2, u / 2);
@@ -371,25 +390,22 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     flush();
   });
   FrameStats total;
-  double z_lo = kInf, z_hi = -kInf;
   for (const ChunkSums& cs : sums) {
     total.rays += cs.stats.rays, total.hits += cs.stats.hits, total.far += cs.stats.far;
     total.cleared_invalid += cs.stats.cleared_invalid;
-    z_lo = std::min(z_lo, cs.z_lo), z_hi = std::max(z_hi, cs.z_hi);
   }
-  auto layer_of = [&](double z) {
-    return std::clamp(int(std::floor((z - geo_.min_corner[2]) / geo_.resolution)), 0, geo_.nz - 1);
-  };
-  if (z_lo <= z_hi) total.updated_voxels = apply(layer_of(z_lo), layer_of(z_hi));
+  total.updated_voxels = apply();
   return total;
 }
 
 FrameStats OccupancyMap::insert_points(const std::vector<cv::Point3f>& points, const cv::Vec3d& origin) {
   const size_t chunks = (points.size() + kPointsPerChunk - 1) / kPointsPerChunk;
   origin_.reset(geo_, origin);
+  prepare_marks();
   std::vector<ChunkSums> sums(chunks);
   parallel_for_each_index(chunks, [&](size_t k) {
     ChunkSums& cs = sums[k];
+    const size_t slot = thread_slot();
     Ray ray;
     ray.min_clear = opt_.min_clear_m;
     const size_t i1 = std::min(points.size(), (k + 1) * kPointsPerChunk);
@@ -410,23 +426,14 @@ FrameStats OccupancyMap::insert_points(const std::vector<cv::Point3f>& points, c
         ++cs.stats.far;
       }
       if (ray.t1 <= ray.t0) continue;
-      for (double t : {ray.t0, ray.t1}) {
-        const double zz = origin[2] + t * ray.d[2];
-        cs.z_lo = std::min(cs.z_lo, zz), cs.z_hi = std::max(cs.z_hi, zz);
-      }
-      cast(ray);
+      cast(ray, slot);
     }
   });
   FrameStats total;
-  double z_lo = kInf, z_hi = -kInf;
   for (const ChunkSums& cs : sums) {
     total.rays += cs.stats.rays, total.hits += cs.stats.hits, total.far += cs.stats.far;
-    z_lo = std::min(z_lo, cs.z_lo), z_hi = std::max(z_hi, cs.z_hi);
   }
-  auto layer_of = [&](double z) {
-    return std::clamp(int(std::floor((z - geo_.min_corner[2]) / geo_.resolution)), 0, geo_.nz - 1);
-  };
-  if (z_lo <= z_hi) total.updated_voxels = apply(layer_of(z_lo), layer_of(z_hi));
+  total.updated_voxels = apply();
   return total;
 }
 

@@ -11,9 +11,11 @@
 // Per-frame semantics (as OctoMap's insertPointCloud): every voxel is updated at
 // most once per frame, with the largest update any ray of the frame gives it (so
 // a voxel hit by one ray and crossed by others is a hit, "occupied beats free").
-// Rays mark a per-voxel byte (UpdateCodec) with an atomic maximum, then one pass
-// adds the marked updates. A maximum does not depend on the order of the rays,
-// so maps are identical for 1 and N threads.
+// Rays mark a per-voxel byte (UpdateCodec) with a maximum, in a marks array of
+// their thread's own (plain stores, no atomics or branch per voxel), then one pass
+// adds the maximum over the threads' marks. A maximum does not depend on the
+// order of the rays or on which thread cast them, so maps are identical for 1
+// and N threads.
 //
 // Rays per pixel of a disparity frame (camera model of the disparity image):
 //   - valid disparity d (d + doffs > 0), range r along the ray <= max_range_m:
@@ -109,11 +111,15 @@ class OccupancyMap {
   struct Ray;
   struct SetRay;
   // cast = set_up + walk; split so a row of pixel rays is set up in one pass, then walked.
-  void cast(const Ray& ray);
+  // slot: the calling thread's (thread_slot()), whose marks the ray updates.
+  void cast(const Ray& ray, size_t slot);
   bool set_up(const Ray& ray, SetRay& out) const;
-  void walk(const SetRay& ray);
-  // Adds the marked updates of voxel layers [z0, z1] and clears the marks.
-  size_t apply(int z0, int z1);
+  void walk(const SetRay& ray, size_t slot);
+  // One marks array (and its block flags) per thread of the calling arena.
+  void prepare_marks();
+  // Adds the marked updates (maximum over the threads' marks) and clears the marks;
+  // returns the number of voxels updated.
+  size_t apply();
 
   OccupancyOptions opt_;
   GridGeometry geo_;
@@ -125,9 +131,11 @@ class OccupancyMap {
   uint8_t code_zero_ = 0;  // the code of a zero update (behind the hit region)
   DdaOrigin origin_;       // of the frame being inserted
   std::vector<float> log_odds_;
-  // Per-frame update codes, 0 between frames. Plain bytes accessed with GCC's
-  // __atomic builtins while rays run (so the apply pass can scan 8 at a time).
-  std::vector<uint8_t> marks_;
+  // Per thread slot: per-frame update codes (0 between frames), and a flag per
+  // kMarkBlock voxels set when a ray marks one of them (apply visits only those).
+  // Kept across frames: fresh pages cost more than the frame.
+  static constexpr int kMarkBlockShift = 6;
+  std::vector<std::vector<uint8_t>> marks_, touched_;
 };
 
 }  // namespace noctua::grid

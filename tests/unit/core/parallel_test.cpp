@@ -47,6 +47,22 @@ TEST(Parallel, OneThreadMeansOneWorker) {
   EXPECT_EQ(ids.size(), 1u);
 }
 
+TEST(Parallel, ThreadSlotsAreBelowTheArenaSize) {
+  std::mutex m;
+  std::set<size_t> slots;
+  size_t n = 0;
+  run_with_threads(2, [&] {
+    n = thread_slots();
+    parallel_for_each_index(200, [&](size_t) {
+      std::lock_guard<std::mutex> lock(m);
+      slots.insert(thread_slot());
+    });
+  });
+  EXPECT_EQ(n, 2u);
+  ASSERT_FALSE(slots.empty());
+  EXPECT_LT(*slots.rbegin(), n);
+}
+
 TEST(Parallel, OpenCvIsSingleThreadedInside) {
   int inside = -1;
   run_with_threads(2, [&] { inside = cv::getNumThreads(); });
