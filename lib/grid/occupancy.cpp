@@ -17,8 +17,11 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kRowsPerChunk = 8;        // disparity rows per task (fixed: thread-count independent)
 constexpr size_t kPointsPerChunk = 4096;
-constexpr int kBatch = 64;
-constexpr size_t kApplyChunk = 4096;  // mark blocks per apply task  // pixel rays set up before they are walked
+constexpr int kBatch = 64;  // pixel rays set up before they are walked
+// Mark blocks per apply task: small, as most touched blocks lie in the few
+// layers around the ground, and one task per layer would serialise them.
+constexpr size_t kApplyChunk = 256;
+constexpr size_t kApplyAhead = 4;  // touched blocks whose log-odds are prefetched ahead
 
 std::string violation(const std::string& key, double v, const std::string& why) {
   std::ostringstream s;
@@ -169,28 +172,39 @@ size_t OccupancyMap::apply() {
     for (int c = 0; c < 256; ++c) decode[c] = codec_.decode(uint8_t(c));
     uint8_t code[block];
     size_t c = 0;
+    // The touched blocks of this task first, so their log-odds can be fetched
+    // ahead (they are scattered over a map much larger than the caches).
+    size_t list[kApplyChunk], n_list = 0;
     const size_t b1 = std::min(n_blocks, (k + 1) * kApplyChunk);
     for (size_t b = k * kApplyChunk; b < b1; ++b) {
+      uint8_t any = 0;
+      for (size_t t = 0; t < slots; ++t) any |= touched_[t][b];
+      list[n_list] = b;
+      n_list += any != 0;
+    }
+    for (size_t li = 0; li < n_list; ++li) {
+      if (li + kApplyAhead < n_list) {
+        const float* next = log_odds_.data() + list[li + kApplyAhead] * block;
+        for (size_t j = 0; j < block; j += 16) __builtin_prefetch(next + j, 1);
+      }
+      const size_t b = list[li];
       const size_t i0 = b * block, n = std::min(block, geo_.size() - std::min(geo_.size(), i0));
-      bool any = false;
       std::fill(code, code + block, uint8_t(0));
       for (size_t t = 0; t < slots; ++t) {
         if (!touched_[t][b]) continue;
-        any = true;
         uint8_t* m = marks_[t].data() + i0;
         // 16 bytes at a time (GCC vector extension: pmaxub on x86; the byte loop
         // is not vectorised, its pointers may alias).
         for (size_t j = 0; j < block; j += 16) {
-          Bytes16 a, b;
-          std::memcpy(&a, code + j, 16);
-          std::memcpy(&b, m + j, 16);
-          a = a > b ? a : b;
-          std::memcpy(code + j, &a, 16);
+          Bytes16 x, y;
+          std::memcpy(&x, code + j, 16);
+          std::memcpy(&y, m + j, 16);
+          x = x > y ? x : y;
+          std::memcpy(code + j, &x, 16);
         }
         std::memset(m, 0, block);
         touched_[t][b] = 0;
       }
-      if (!any) continue;  // most blocks are untouched
       // Without a branch per voxel (whether a voxel of a touched block is marked
       // is unpredictable): code 0 keeps the value, NaN (never observed) included.
       float* L = log_odds_.data() + i0;
@@ -257,11 +271,8 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     }
     return opt_.clear_range_m > 0 ? 2 : -1;
   };
-  // The ray of pixel (u, v); returns false when the pixel casts nothing.
-  auto make_ray = [&](int u, int v, Ray& ray, int& kind) {
-    double norm = 1, r = 0, sr = 0;
-    kind = classify(u, v, norm, r, sr);
-    if (kind < 0) return false;
+  // The ray of pixel (u, v) of kind >= 0 from classify's norm, range and sigma.
+  auto finish_ray = [&](int u, int v, int kind, double norm, double r, double sr, Ray& ray) {
     ray.min_clear = opt_.min_clear_m;
     ray.d = (c0 * xn_of[size_t(u)] + c1 * yn_of[size_t(v)] + c2) * (1 / norm);
     for (int a = 0; a < 3; ++a) ray.inv[a] = 1 / ray.d[a];
@@ -281,6 +292,13 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     } else {
       ray.t1 = std::min(opt_.clear_range_m, opt_.max_range_m);
     }
+  };
+  // The ray of pixel (u, v); returns false when the pixel casts nothing.
+  auto make_ray = [&](int u, int v, Ray& ray) {
+    double norm = 1, r = 0, sr = 0;
+    const int kind = classify(u, v, norm, r, sr);
+    if (kind < 0) return false;
+    finish_ray(u, v, kind, norm, r, sr, ray);
     return true;
   };
   // Free-space end of pixel (u, v), 0 when it casts nothing.
@@ -342,13 +360,12 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
       const int s = 2 << k;
       const size_t slot = thread_slot();
       Ray ray;
-      int kind;
       for (int i = 0; i < block_end[k].cols; ++i) {
         const double start = k + 1 < int(block_end.size()) ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
         const double end = block_end[k].at<float>(j, i);
         if (end <= std::max(start, opt_.min_clear_m)) continue;
         const int u = std::min(i * s + s / 2, cols - 1), v = std::min(j * s + s / 2, rows - 1);
-        if (!make_ray(u, v, ray, kind)) continue;
+        if (!make_ray(u, v, ray)) continue;
         ray.t0 = std::max(start, opt_.min_clear_m);
         ray.t1 = end;
         ray.r = -1, ray.free_end = kInf;
@@ -356,13 +373,17 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
       }
     });
   }
+  // Pixel rays, row by row in stages of independent iterations (classify, then
+  // directions, then DDA setups, then walks), so the divisions and setups of
+  // neighbouring pixels overlap instead of forming one long chain per ray.
   std::vector<ChunkSums> sums(chunks);
   parallel_for_each_index(chunks, [&](size_t k) {
     ChunkSums& cs = sums[k];
     const size_t slot = thread_slot();
-    Ray ray;
-    int kind = 0;
-    // Rays are set up kBatch at a time, then walked (see set_up).
+    std::vector<Ray> row_rays(static_cast<size_t>(cols));
+    std::vector<int> row_u(static_cast<size_t>(cols)), row_kind(static_cast<size_t>(cols));
+    std::vector<double> row_norm(static_cast<size_t>(cols)), row_r(static_cast<size_t>(cols)),
+        row_s(static_cast<size_t>(cols));
     SetRay batch[kBatch];
     int n_set = 0;
     auto flush = [&] {
@@ -370,9 +391,17 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
       n_set = 0;
     };
     const int v1 = std::min(rows, int(k + 1) * kRowsPerChunk);
-    for (int v = int(k) * kRowsPerChunk; v < v1; ++v)
+    for (int v = int(k) * kRowsPerChunk; v < v1; ++v) {
+      size_t n = 0;
       for (int u = 0; u < cols; ++u) {
-        if (!make_ray(u, v, ray, kind)) continue;
+        const int kind = classify(u, v, row_norm[n], row_r[n], row_s[n]);
+        row_u[n] = u, row_kind[n] = kind;
+        n += kind >= 0;
+      }
+      for (size_t i = 0; i < n; ++i) finish_ray(row_u[i], v, row_kind[i], row_norm[i], row_r[i], row_s[i], row_rays[i]);
+      for (size_t i = 0; i < n; ++i) {
+        Ray& ray = row_rays[i];
+        const int u = row_u[i], kind = row_kind[i];
         ++cs.stats.rays;
         if (kind == 0) ++cs.stats.hits;
         else if (kind == 1) ++cs.stats.far;
@@ -387,6 +416,7 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
         }
         if (set_up(ray, batch[n_set]) && ++n_set == kBatch) flush();
       }
+    }
     flush();
   });
   FrameStats total;
