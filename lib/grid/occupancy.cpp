@@ -236,7 +236,8 @@ size_t OccupancyMap::apply() {
 // can only miss a few free voxels between bundle rays (ray_spacing_voxels = 0:
 // no bundling, every ray cast whole).
 namespace {
-constexpr int kTopBlock = 64;
+constexpr int kLevels = 6;       // block levels: 2, 4, ..., 64 pixels
+constexpr int kChunkLevels = 3;  // levels 2, 4 and 8 px, reduced per row chunk
 }
 
 FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo::StereoGeometry& cam,
@@ -293,14 +294,6 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
       ray.t1 = std::min(opt_.clear_range_m, opt_.max_range_m);
     }
   };
-  // The ray of pixel (u, v); returns false when the pixel casts nothing.
-  auto make_ray = [&](int u, int v, Ray& ray) {
-    double norm = 1, r = 0, sr = 0;
-    const int kind = classify(u, v, norm, r, sr);
-    if (kind < 0) return false;
-    finish_ray(u, v, kind, norm, r, sr, ray);
-    return true;
-  };
   // Free-space end of pixel (u, v), 0 when it casts nothing.
   auto free_end_of = [&](int u, int v) {
     double norm, r, sr;
@@ -317,60 +310,92 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   std::vector<cv::Mat> block_end;  // where level k's ray stops
   if (bundle) {
     cv::Mat fe(rows, cols, CV_32FC1);
+    for (cv::Size sz = fe.size(); int(block_min.size()) < kLevels;) {
+      sz = cv::Size((sz.width + 1) / 2, (sz.height + 1) / 2);
+      block_min.emplace_back(sz, CV_32FC1);
+    }
+    // Row j of block_min[k] from the level below (prev).
+    auto min_row = [](const cv::Mat& prev, cv::Mat& m, int j) {
+      for (int i = 0; i < m.cols; ++i) {
+        float best = prev.at<float>(2 * j, 2 * i);
+        if (2 * i + 1 < prev.cols) best = std::min(best, prev.at<float>(2 * j, 2 * i + 1));
+        if (2 * j + 1 < prev.rows) {
+          best = std::min(best, prev.at<float>(2 * j + 1, 2 * i));
+          if (2 * i + 1 < prev.cols) best = std::min(best, prev.at<float>(2 * j + 1, 2 * i + 1));
+        }
+        m.at<float>(j, i) = best;
+      }
+    };
+    // The levels whose blocks do not straddle a chunk's rows are reduced in the
+    // chunk's own task; only the small top levels remain serial.
+    static_assert(kRowsPerChunk % (2 << (kChunkLevels - 1)) == 0, "chunk rows hold whole blocks");
     parallel_for_each_index(chunks, [&](size_t k) {
-      const int v1 = std::min(rows, int(k + 1) * kRowsPerChunk);
-      for (int v = int(k) * kRowsPerChunk; v < v1; ++v)
+      const int v0 = int(k) * kRowsPerChunk, v1 = std::min(rows, v0 + kRowsPerChunk);
+      for (int v = v0; v < v1; ++v)
         for (int u = 0; u < cols; ++u) fe.at<float>(v, u) = float(free_end_of(u, v));
+      for (int l = 0; l < kChunkLevels; ++l) {
+        const int j1 = std::min(block_min[l].rows, (v0 + kRowsPerChunk) >> (l + 1));
+        for (int j = v0 >> (l + 1); j < j1; ++j) min_row(l ? block_min[l - 1] : fe, block_min[l], j);
+      }
     });
-    cv::Mat prev = fe;
-    for (int s = 2; s <= kTopBlock; s *= 2) {
-      cv::Mat m((prev.rows + 1) / 2, (prev.cols + 1) / 2, CV_32FC1);
-      for (int j = 0; j < m.rows; ++j)
-        for (int i = 0; i < m.cols; ++i) {
-          float best = prev.at<float>(2 * j, 2 * i);
-          if (2 * i + 1 < prev.cols) best = std::min(best, prev.at<float>(2 * j, 2 * i + 1));
-          if (2 * j + 1 < prev.rows) {
-            best = std::min(best, prev.at<float>(2 * j + 1, 2 * i));
-            if (2 * i + 1 < prev.cols) best = std::min(best, prev.at<float>(2 * j + 1, 2 * i + 1));
-          }
-          m.at<float>(j, i) = best;
-        }
-      block_min.push_back(m);
-      prev = m;
-    }
+    for (int l = kChunkLevels; l < kLevels; ++l)
+      for (int j = 0; j < block_min[l].rows; ++j) min_row(block_min[l - 1], block_min[l], j);
     // Ends, top level first: a block's ray starts where its parent's stopped.
+    // Level 0 (the largest) is done by its block-ray tasks.
     block_end.resize(block_min.size());
-    for (int k = int(block_min.size()) - 1; k >= 0; --k) {
-      const double s = double(2 << k);
-      const double reach = opt_.ray_spacing_voxels * geo_.resolution * cam.fx / s;
-      cv::Mat e(block_min[k].size(), CV_32FC1);
-      for (int j = 0; j < e.rows; ++j)
-        for (int i = 0; i < e.cols; ++i) {
-          const double start = k + 1 < int(block_min.size()) ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
-          e.at<float>(j, i) = float(std::max(start, std::min(reach, double(block_min[k].at<float>(j, i)))));
-        }
-      block_end[k] = e;
+    auto end_row = [&](int k, int j) {
+      const double reach = opt_.ray_spacing_voxels * geo_.resolution * cam.fx / double(2 << k);
+      for (int i = 0; i < block_end[k].cols; ++i) {
+        const double start = k + 1 < kLevels ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
+        block_end[k].at<float>(j, i) = float(std::max(start, std::min(reach, double(block_min[k].at<float>(j, i)))));
+      }
+    };
+    for (int k = kLevels - 1; k >= 0; --k) {
+      block_end[k].create(block_min[k].size(), CV_32FC1);
+      if (k > 0)
+        for (int j = 0; j < block_end[k].rows; ++j) end_row(k, j);
     }
-    // Cast the block rays (free space only), one task per block row of each level.
+    // Cast the block rays (free space only), one task per block row of each
+    // level, in stages as the pixel rays below.
     std::vector<std::pair<int, int>> tasks;  // (level, block row)
-    for (int k = 0; k < int(block_end.size()); ++k)
+    for (int k = 0; k < kLevels; ++k)
       for (int j = 0; j < block_end[k].rows; ++j) tasks.emplace_back(k, j);
     parallel_for_each_index(tasks.size(), [&](size_t t) {
       const auto [k, j] = tasks[t];
-      const int s = 2 << k;
+      if (k == 0) end_row(0, j);
+      const int s = 2 << k, n_cols = block_end[k].cols;
       const size_t slot = thread_slot();
-      Ray ray;
-      for (int i = 0; i < block_end[k].cols; ++i) {
-        const double start = k + 1 < int(block_end.size()) ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
+      std::vector<Ray> rays(static_cast<size_t>(n_cols));
+      std::vector<int> ru(static_cast<size_t>(n_cols)), rkind(static_cast<size_t>(n_cols));
+      std::vector<double> rnorm(static_cast<size_t>(n_cols)), rr(static_cast<size_t>(n_cols)),
+          rs(static_cast<size_t>(n_cols)), rstart(static_cast<size_t>(n_cols)), rend(static_cast<size_t>(n_cols));
+      const int v = std::min(j * s + s / 2, rows - 1);
+      size_t n = 0;
+      for (int i = 0; i < n_cols; ++i) {
+        const double start = k + 1 < kLevels ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
         const double end = block_end[k].at<float>(j, i);
         if (end <= std::max(start, opt_.min_clear_m)) continue;
-        const int u = std::min(i * s + s / 2, cols - 1), v = std::min(j * s + s / 2, rows - 1);
-        if (!make_ray(u, v, ray)) continue;
-        ray.t0 = std::max(start, opt_.min_clear_m);
-        ray.t1 = end;
-        ray.r = -1, ray.free_end = kInf;
-        cast(ray, slot);
+        const int u = std::min(i * s + s / 2, cols - 1);
+        const int kind = classify(u, v, rnorm[n], rr[n], rs[n]);
+        ru[n] = u, rkind[n] = kind, rstart[n] = start, rend[n] = end;
+        n += kind >= 0;
       }
+      SetRay batch[kBatch];
+      int n_set = 0;
+      for (size_t i = 0; i < n; ++i) {
+        Ray& ray = rays[i];
+        finish_ray(ru[i], v, rkind[i], rnorm[i], rr[i], rs[i], ray);
+        ray.t0 = std::max(rstart[i], opt_.min_clear_m);
+        ray.t1 = rend[i];
+        ray.r = -1, ray.free_end = kInf;
+      }
+      for (size_t i = 0; i < n; ++i) {
+        if (set_up(rays[i], batch[n_set]) && ++n_set == kBatch) {
+          for (int b = 0; b < n_set; ++b) walk(batch[b], slot);
+          n_set = 0;
+        }
+      }
+      for (int b = 0; b < n_set; ++b) walk(batch[b], slot);
     });
   }
   // Pixel rays, row by row in stages of independent iterations (classify, then
