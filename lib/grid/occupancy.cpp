@@ -20,7 +20,7 @@ constexpr size_t kPointsPerChunk = 4096;
 constexpr int kBatch = 64;  // pixel rays set up before they are walked
 // Mark blocks per apply task: small, as most touched blocks lie in the few
 // layers around the ground, and one task per layer would serialise them.
-constexpr size_t kApplyChunk = 256;
+constexpr size_t kApplyChunk = 512;
 constexpr size_t kApplyAhead = 4;  // touched blocks whose log-odds are prefetched ahead
 
 std::string violation(const std::string& key, double v, const std::string& why) {
@@ -90,6 +90,23 @@ OccupancyMap::OccupancyMap(const OccupancyOptions& options)
   code_zero_ = codec_.encode(0);
   log_odds_.assign(geo_.size(), std::numeric_limits<float>::quiet_NaN());
 }
+
+// Per-thread buffers of one row of rays (pixels or block centres), kept across
+// tasks and frames (no allocation per task). Used only inside one task, which
+// makes no nested parallel call, so no other task can reach it meanwhile.
+struct OccupancyMap::RowScratch {
+  std::vector<Ray> rays;
+  std::vector<int> u, kind;
+  std::vector<double> norm, r, s, start, end;
+  static RowScratch& of_thread(size_t n) {
+    thread_local RowScratch sc;
+    if (sc.rays.size() < n) {
+      sc.rays.resize(n), sc.u.resize(n), sc.kind.resize(n);
+      for (auto* v : {&sc.norm, &sc.r, &sc.s, &sc.start, &sc.end}) v->resize(n);
+    }
+    return sc;
+  }
+};
 
 // A ray after dda_begin, with what its walk needs of the sensor model.
 struct OccupancyMap::SetRay {
@@ -260,17 +277,20 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   const double sigma_k = opt_.subpixel_sigma_px / (cam.fx * cam.baseline_m);  // sigma_z = Z^2 sigma_k
   // Range, range sigma and kind of pixel (u, v): kind 0 hit (r <= max_range_m),
   // 1 far, 2 no disparity but clear_range_m > 0, -1 casts nothing.
+  // norm is set only for kinds >= 0 (no square root for the sky).
   auto classify = [&](int u, int v, double& norm, double& r, double& s) {
     const double xn = xn_of[size_t(u)], yn = yn_of[size_t(v)];
-    norm = std::sqrt(xn * xn + yn * yn + 1);  // range per unit depth
     const double dd = double(disparity.ptr<float>(v)[u]) + cam.doffs;
     if (std::isfinite(dd) && dd > 0) {
+      norm = std::sqrt(xn * xn + yn * yn + 1);  // range per unit depth
       const double z = fb / dd;
       r = z * norm;
       s = z * z * sigma_k * norm;
       return r <= opt_.max_range_m ? 0 : 1;
     }
-    return opt_.clear_range_m > 0 ? 2 : -1;
+    if (opt_.clear_range_m <= 0) return -1;
+    norm = std::sqrt(xn * xn + yn * yn + 1);
+    return 2;
   };
   // The ray of pixel (u, v) of kind >= 0 from classify's norm, range and sigma.
   auto finish_ray = [&](int u, int v, int kind, double norm, double r, double sr, Ray& ray) {
@@ -365,10 +385,11 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
       if (k == 0) end_row(0, j);
       const int s = 2 << k, n_cols = block_end[k].cols;
       const size_t slot = thread_slot();
-      std::vector<Ray> rays(static_cast<size_t>(n_cols));
-      std::vector<int> ru(static_cast<size_t>(n_cols)), rkind(static_cast<size_t>(n_cols));
-      std::vector<double> rnorm(static_cast<size_t>(n_cols)), rr(static_cast<size_t>(n_cols)),
-          rs(static_cast<size_t>(n_cols)), rstart(static_cast<size_t>(n_cols)), rend(static_cast<size_t>(n_cols));
+      RowScratch& sc = RowScratch::of_thread(size_t(n_cols));
+      Ray* const rays = sc.rays.data();
+      int *const ru = sc.u.data(), *const rkind = sc.kind.data();
+      double *const rnorm = sc.norm.data(), *const rr = sc.r.data(), *const rs = sc.s.data();
+      double *const rstart = sc.start.data(), *const rend = sc.end.data();
       const int v = std::min(j * s + s / 2, rows - 1);
       size_t n = 0;
       for (int i = 0; i < n_cols; ++i) {
@@ -405,10 +426,10 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   parallel_for_each_index(chunks, [&](size_t k) {
     ChunkSums& cs = sums[k];
     const size_t slot = thread_slot();
-    std::vector<Ray> row_rays(static_cast<size_t>(cols));
-    std::vector<int> row_u(static_cast<size_t>(cols)), row_kind(static_cast<size_t>(cols));
-    std::vector<double> row_norm(static_cast<size_t>(cols)), row_r(static_cast<size_t>(cols)),
-        row_s(static_cast<size_t>(cols));
+    RowScratch& sc = RowScratch::of_thread(size_t(cols));
+    Ray* const row_rays = sc.rays.data();
+    int *const row_u = sc.u.data(), *const row_kind = sc.kind.data();
+    double *const row_norm = sc.norm.data(), *const row_r = sc.r.data(), *const row_s = sc.s.data();
     SetRay batch[kBatch];
     int n_set = 0;
     auto flush = [&] {

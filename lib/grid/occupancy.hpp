@@ -110,6 +110,7 @@ class OccupancyMap {
  private:
   struct Ray;
   struct SetRay;
+  struct RowScratch;
   // cast = set_up + walk; split so a row of pixel rays is set up in one pass, then walked.
   // slot: the calling thread's (thread_slot()), whose marks the ray updates.
   void cast(const Ray& ray, size_t slot);
