@@ -328,6 +328,14 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   const bool bundle = opt_.ray_spacing_voxels > 0;
   std::vector<cv::Mat> block_min;  // [k]: blocks of 2^(k+1) pixels
   std::vector<cv::Mat> block_end;  // where level k's ray stops
+  // Row j of level k's ends from its minima and the parent level's ends.
+  auto end_row = [&](int k, int j) {
+    const double reach = opt_.ray_spacing_voxels * geo_.resolution * cam.fx / double(2 << k);
+    for (int i = 0; i < block_end[k].cols; ++i) {
+      const double start = k + 1 < kLevels ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
+      block_end[k].at<float>(j, i) = float(std::max(start, std::min(reach, double(block_min[k].at<float>(j, i)))));
+    }
+  };
   if (bundle) {
     cv::Mat fe(rows, cols, CV_32FC1);
     for (cv::Size sz = fe.size(); int(block_min.size()) < kLevels;) {
@@ -363,69 +371,55 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     // Ends, top level first: a block's ray starts where its parent's stopped.
     // Level 0 (the largest) is done by its block-ray tasks.
     block_end.resize(block_min.size());
-    auto end_row = [&](int k, int j) {
-      const double reach = opt_.ray_spacing_voxels * geo_.resolution * cam.fx / double(2 << k);
-      for (int i = 0; i < block_end[k].cols; ++i) {
-        const double start = k + 1 < kLevels ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
-        block_end[k].at<float>(j, i) = float(std::max(start, std::min(reach, double(block_min[k].at<float>(j, i)))));
-      }
-    };
     for (int k = kLevels - 1; k >= 0; --k) {
       block_end[k].create(block_min[k].size(), CV_32FC1);
       if (k > 0)
         for (int j = 0; j < block_end[k].rows; ++j) end_row(k, j);
     }
-    // Cast the block rays (free space only), one task per block row of each
-    // level, in stages as the pixel rays below.
-    std::vector<std::pair<int, int>> tasks;  // (level, block row)
-    for (int k = 0; k < kLevels; ++k)
-      for (int j = 0; j < block_end[k].rows; ++j) tasks.emplace_back(k, j);
-    parallel_for_each_index(tasks.size(), [&](size_t t) {
-      const auto [k, j] = tasks[t];
-      if (k == 0) end_row(0, j);
-      const int s = 2 << k, n_cols = block_end[k].cols;
-      const size_t slot = thread_slot();
-      RowScratch& sc = RowScratch::of_thread(size_t(n_cols));
-      Ray* const rays = sc.rays.data();
-      int *const ru = sc.u.data(), *const rkind = sc.kind.data();
-      double *const rnorm = sc.norm.data(), *const rr = sc.r.data(), *const rs = sc.s.data();
-      double *const rstart = sc.start.data(), *const rend = sc.end.data();
-      const int v = std::min(j * s + s / 2, rows - 1);
-      size_t n = 0;
-      for (int i = 0; i < n_cols; ++i) {
-        const double start = k + 1 < kLevels ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
-        const double end = block_end[k].at<float>(j, i);
-        if (end <= std::max(start, opt_.min_clear_m)) continue;
-        const int u = std::min(i * s + s / 2, cols - 1);
-        const int kind = classify(u, v, rnorm[n], rr[n], rs[n]);
-        ru[n] = u, rkind[n] = kind, rstart[n] = start, rend[n] = end;
-        n += kind >= 0;
-      }
-      SetRay batch[kBatch];
-      int n_set = 0;
-      for (size_t i = 0; i < n; ++i) {
-        Ray& ray = rays[i];
-        finish_ray(ru[i], v, rkind[i], rnorm[i], rr[i], rs[i], ray);
-        ray.t0 = std::max(rstart[i], opt_.min_clear_m);
-        ray.t1 = rend[i];
-        ray.r = -1, ray.free_end = kInf;
-      }
-      for (size_t i = 0; i < n; ++i) {
-        if (set_up(rays[i], batch[n_set]) && ++n_set == kBatch) {
-          for (int b = 0; b < n_set; ++b) walk(batch[b], slot);
-          n_set = 0;
-        }
-      }
-      for (int b = 0; b < n_set; ++b) walk(batch[b], slot);
-    });
   }
-  // Pixel rays, row by row in stages of independent iterations (classify, then
-  // directions, then DDA setups, then walks), so the divisions and setups of
-  // neighbouring pixels overlap instead of forming one long chain per ray.
+  // The block rays of row j of level k (free space only), in stages as the pixel rays.
+  auto block_row = [&](int k, int j, size_t slot) {
+    const int s = 2 << k, n_cols = block_end[k].cols;
+    RowScratch& sc = RowScratch::of_thread(size_t(n_cols));
+    Ray* const rays = sc.rays.data();
+    int *const ru = sc.u.data(), *const rkind = sc.kind.data();
+    double *const rnorm = sc.norm.data(), *const rr = sc.r.data(), *const rs = sc.s.data();
+    double *const rstart = sc.start.data(), *const rend = sc.end.data();
+    const int v = std::min(j * s + s / 2, rows - 1);
+    size_t n = 0;
+    for (int i = 0; i < n_cols; ++i) {
+      const double start = k + 1 < kLevels ? block_end[k + 1].at<float>(j / 2, i / 2) : 0.0;
+      const double end = block_end[k].at<float>(j, i);
+      if (end <= std::max(start, opt_.min_clear_m)) continue;
+      const int u = std::min(i * s + s / 2, cols - 1);
+      const int kind = classify(u, v, rnorm[n], rr[n], rs[n]);
+      ru[n] = u, rkind[n] = kind, rstart[n] = start, rend[n] = end;
+      n += kind >= 0;
+    }
+    for (size_t i = 0; i < n; ++i) {
+      Ray& ray = rays[i];
+      finish_ray(ru[i], v, rkind[i], rnorm[i], rr[i], rs[i], ray);
+      ray.t0 = std::max(rstart[i], opt_.min_clear_m);
+      ray.t1 = rend[i];
+      ray.r = -1, ray.free_end = kInf;
+    }
+    SetRay batch[kBatch];
+    int n_set = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (set_up(rays[i], batch[n_set]) && ++n_set == kBatch) {
+        for (int b = 0; b < n_set; ++b) walk(batch[b], slot);
+        n_set = 0;
+      }
+    }
+    for (int b = 0; b < n_set; ++b) walk(batch[b], slot);
+  };
+  // The pixel rays of row chunk k, row by row in stages of independent
+  // iterations (classify, then directions, then DDA setups, then walks), so the
+  // divisions and setups of neighbouring pixels overlap instead of forming one
+  // long chain per ray.
   std::vector<ChunkSums> sums(chunks);
-  parallel_for_each_index(chunks, [&](size_t k) {
+  auto pixel_chunk = [&](size_t k, size_t slot) {
     ChunkSums& cs = sums[k];
-    const size_t slot = thread_slot();
     RowScratch& sc = RowScratch::of_thread(size_t(cols));
     Ray* const row_rays = sc.rays.data();
     int *const row_u = sc.u.data(), *const row_kind = sc.kind.data();
@@ -464,6 +458,28 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
       }
     }
     flush();
+  };
+  // One parallel loop for all rays: task k < chunks does the level-0 ends and
+  // block rays of its rows, which its pixel rays continue, then those pixel
+  // rays; the other tasks cast one block row of a level >= 1 each.
+  std::vector<std::pair<int, int>> upper;  // (level, block row)
+  if (bundle)
+    for (int k = 1; k < kLevels; ++k)
+      for (int j = 0; j < block_end[k].rows; ++j) upper.emplace_back(k, j);
+  parallel_for_each_index(chunks + upper.size(), [&](size_t t) {
+    const size_t slot = thread_slot();
+    if (t >= chunks) {
+      block_row(upper[t - chunks].first, upper[t - chunks].second, slot);
+      return;
+    }
+    if (bundle) {
+      const int j0 = int(t) * kRowsPerChunk / 2, j1 = std::min(block_end[0].rows, j0 + kRowsPerChunk / 2);
+      for (int j = j0; j < j1; ++j) {
+        end_row(0, j);
+        block_row(0, j, slot);
+      }
+    }
+    pixel_chunk(t, slot);
   });
   FrameStats total;
   for (const ChunkSums& cs : sums) {
