@@ -326,8 +326,8 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
   };
   // Free-space end per pixel (0 where the pixel casts nothing), then per block.
   const bool bundle = opt_.ray_spacing_voxels > 0;
-  std::vector<cv::Mat> block_min;  // [k]: blocks of 2^(k+1) pixels
-  std::vector<cv::Mat> block_end;  // where level k's ray stops
+  std::vector<cv::Mat>& block_min = block_min_;  // [k]: blocks of 2^(k+1) pixels
+  std::vector<cv::Mat>& block_end = block_end_;  // where level k's ray stops
   // Row j of level k's ends from its minima and the parent level's ends.
   auto end_row = [&](int k, int j) {
     const double reach = opt_.ray_spacing_voxels * geo_.resolution * cam.fx / double(2 << k);
@@ -337,10 +337,13 @@ FrameStats OccupancyMap::insert_disparity(const cv::Mat& disparity, const stereo
     }
   };
   if (bundle) {
-    cv::Mat fe(rows, cols, CV_32FC1);
-    for (cv::Size sz = fe.size(); int(block_min.size()) < kLevels;) {
+    cv::Mat& fe = free_end_;
+    fe.create(rows, cols, CV_32FC1);  // create and resize reuse the buffers of the last frame
+    block_min.resize(kLevels);
+    cv::Size sz = fe.size();
+    for (cv::Mat& m : block_min) {
       sz = cv::Size((sz.width + 1) / 2, (sz.height + 1) / 2);
-      block_min.emplace_back(sz, CV_32FC1);
+      m.create(sz, CV_32FC1);
     }
     // Row j of block_min[k] from the level below (prev).
     auto min_row = [](const cv::Mat& prev, cv::Mat& m, int j) {

@@ -132,6 +132,10 @@ class OccupancyMap {
   uint8_t code_zero_ = 0;  // the code of a zero update (behind the hit region)
   DdaOrigin origin_;       // of the frame being inserted
   std::vector<float> log_odds_;
+  // Ray bundling's per-pixel free-space ends and per-level block minima and ends
+  // (see insert_disparity), kept across frames.
+  cv::Mat free_end_;
+  std::vector<cv::Mat> block_min_, block_end_;
   // Per thread slot: per-frame update codes (0 between frames), and a flag per
   // kMarkBlock voxels set when a ray marks one of them (apply visits only those).
   // Kept across frames: fresh pages cost more than the frame.
