@@ -6,7 +6,8 @@
 // Why dense: at the speed target (640x512 frame, 20 m range, 0.1 m voxels) a frame
 // touches about 30-50 million voxel crossings; a flat array makes each crossing
 // one byte compare in cache, where a hash or octree lookup per crossing (OctoMap)
-// costs 10-100x more. A 40 x 40 x 6 m box is 9.6 M voxels (about 48 MB).
+// costs 10-100x more. A 40 x 40 x 6 m box is 9.6 M voxels: 38 MB of log-odds
+// plus 9.6 MB of marks per thread that inserts (see below).
 //
 // Per-frame semantics (as OctoMap's insertPointCloud): every voxel is updated at
 // most once per frame, with the largest update any ray of the frame gives it (so

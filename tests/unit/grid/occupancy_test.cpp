@@ -113,6 +113,24 @@ TEST(Occupancy, SameMapForOneAndTwoThreads) {
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
 }
 
+// Each thread marks its own array (sized at the first frame it joins), so a map
+// whose frames run with different thread counts must still match one thread.
+TEST(Occupancy, SameMapWhenTheThreadCountChangesBetweenFrames) {
+  const auto s = grid_test::road_scene(160, 128);
+  Rigid moved = s.world_from_camera;
+  moved.t[0] += 1.37;
+  grid::OccupancyMap one{grid::OccupancyOptions{}}, mixed{grid::OccupancyOptions{}};
+  int k = 0;
+  for (const Rigid* pose : {&s.world_from_camera, static_cast<const Rigid*>(&moved), &s.world_from_camera}) {
+    noctua::run_with_threads(1, [&] { one.insert_disparity(s.disparity, s.cam, *pose); });
+    noctua::run_with_threads(k++ == 1 ? 1 : 2, [&] { mixed.insert_disparity(s.disparity, s.cam, *pose); });
+  }
+  const auto& a = one.log_odds();
+  const auto& b = mixed.log_odds();
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+}
+
 TEST(Occupancy, NoDisparityClearsOnlyWithClearRange) {
   auto o = small_box();
   cv::Mat d(3, 3, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
