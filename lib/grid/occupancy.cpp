@@ -134,6 +134,15 @@ void OccupancyMap::walk(const SetRay& ray, size_t slot) {
   constexpr int shift = kMarkBlockShift;
   const double free_end = ray.free_end, min_clear = ray.min_clear, r = ray.r;
   if (r < 0) {
+    if (ray.st.t >= min_clear) {
+      // Every visited voxel ends after the start, so past min_clear (all block
+      // rays): the loop without the test.
+      dda_walk(geo_, ray.st, [&](size_t idx, double, double) {
+        mark_max(marks, touched, idx, 1, shift);
+        return true;
+      });
+      return;
+    }
     dda_walk(geo_, ray.st, [&](size_t idx, double, double tx) {
       if (tx > min_clear) mark_max(marks, touched, idx, 1, shift);
       return true;
