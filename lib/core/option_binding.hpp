@@ -11,8 +11,12 @@
 //
 // declare_options(set, "sgbm.", SgbmOptions{}) declares "sgbm.P1" with the member
 // initializer as default; load_options<SgbmOptions>(set, "sgbm.") reads it back.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "core/option_set.hpp"
 
@@ -68,6 +72,34 @@ struct LoadVisitor {
     field = set.value(prefix + name).template get<T>();
   }
 };
+// Range and choice checks of a struct's values against its Meta; numbers shown
+// with %g (NaN as "nan"), so library callers get the same words as the CLI.
+struct RangeVisitor {
+  std::string prefix;
+  std::vector<std::string> out;
+  static std::string num(double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", x);
+    return b;
+  }
+  template <class T>
+  void operator()(const std::string& name, const T& field, const Meta& m) {
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+      const double x = double(field);
+      if (!std::isfinite(x))
+        out.push_back(prefix + name + " = " + num(x) + ": must be a finite number");
+      else if ((m.lo && x < *m.lo) || (m.hi && x > *m.hi))
+        out.push_back(prefix + name + " = " + num(x) + ": must be in [" + (m.lo ? num(*m.lo) : "-inf") + ", " +
+                      (m.hi ? num(*m.hi) : "inf") + "]");
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (!m.choices.empty() && std::find(m.choices.begin(), m.choices.end(), field) == m.choices.end()) {
+        std::string all;
+        for (const auto& c : m.choices) all += (all.empty() ? "" : "|") + c;
+        out.push_back(prefix + name + " = " + field + ": must be one of " + all);
+      }
+    }
+  }
+};
 }  // namespace detail
 
 template <class T>
@@ -75,6 +107,17 @@ void declare_options(OptionSet& set, const std::string& prefix, T defaults,
                      const std::string& group = "options") {
   detail::DeclareVisitor v{set, prefix, group};
   defaults.visit(v);
+}
+
+// Every field of `opts` outside its visit() range or choices, in OptionSet's
+// words ("<prefix><key> = <value>: must be in [lo, hi]"). So a library entry point
+// checks the ranges declared once in visit(); its violations() adds only the
+// checks across fields.
+template <class T>
+std::vector<std::string> range_violations(T opts, const std::string& prefix) {
+  detail::RangeVisitor v{prefix, {}};
+  opts.visit(v);
+  return v.out;
 }
 
 template <class T>

@@ -25,21 +25,7 @@ double half_extent(const cv::Vec3d& e, const cv::Matx33d& axes, const cv::Vec3d&
 
 }  // namespace
 
-std::vector<std::string> CorridorOptions::violations(const std::string& p) const {
-  std::vector<std::string> v;
-  auto in = [&](const char* key, double x, double lo, double hi) {
-    if (!(x >= lo && x <= hi)) {
-      std::ostringstream s;
-      s << p << key << " = " << x << ": must be in [" << lo << ", " << hi << "]";
-      v.push_back(s.str());
-    }
-  };
-  in("width_m", width_m, 0.01, 1000);
-  in("height_m", height_m, 0.01, 1000);
-  in("length_m", length_m, 0.01, 1e5);
-  in("min_speed_m_s", min_speed_m_s, 0, 1000);
-  return v;
-}
+std::vector<std::string> CorridorOptions::violations(const std::string& p) const { return range_violations(*this, p); }
 
 Corridor make_corridor(const CorridorOptions& o, const Rigid& fc, const cv::Vec3d& velocity, const cv::Vec3d& up) {
   throw_violations("corridor", o.violations());

@@ -92,28 +92,7 @@ std::string observation_problem(const ObstacleObservation& o) {
 }  // namespace
 
 std::vector<std::string> TrackerOptions::violations(const std::string& p) const {
-  std::vector<std::string> v;
-  auto in = [&](const char* key, double x, double lo, double hi) {
-    if (!(x >= lo && x <= hi)) {
-      std::ostringstream s;
-      s << p << key << " = " << x << ": must be in [" << lo << ", " << hi << "]";
-      v.push_back(s.str());
-    }
-  };
-  in("accel_sigma_m_s2", accel_sigma_m_s2, 0, 1000);
-  in("centre_sigma_m", centre_sigma_m, 0, 100);
-  in("init_speed_sigma_m_s", init_speed_sigma_m_s, 0.001, 1000);
-  in("gate_chi2", gate_chi2, 0.01, 1e6);
-  in("ellipse_weight", ellipse_weight, 0, 1e6);
-  in("intensity_weight", intensity_weight, 0, 1e6);
-  in("intensity_scale", intensity_scale, 1e-6, 1e9);
-  in("max_missed_frames", max_missed_frames, 0, 10000);
-  in("confidence_window", confidence_window, 1, 64);
-  in("hypothesis_confidence", hypothesis_confidence, 0, 1);
-  in("min_range_m", min_range_m, 0, 1e5);
-  in("max_range_m", max_range_m, 0.01, 1e5);
-  in("max_azimuth_deg", max_azimuth_deg, 0.1, 89);
-  in("max_elevation_deg", max_elevation_deg, 0.1, 89);
+  std::vector<std::string> v = range_violations(*this, p);
   if (max_range_m >= 0.01 && max_range_m <= 1e5 && min_range_m >= 0 && !(max_range_m > min_range_m))
     v.push_back(p + "max_range_m = " + number(max_range_m) + ": must be greater than " + p + "min_range_m (" +
                 number(min_range_m) + ")");

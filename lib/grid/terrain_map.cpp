@@ -25,27 +25,7 @@ int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 }  // namespace
 
 std::vector<std::string> TerrainOptions::violations(const std::string& p) const {
-  std::vector<std::string> v;
-  auto in = [&](const char* key, double x, double lo, double hi) {
-    if (!(x >= lo && x <= hi)) {
-      std::ostringstream w;
-      w << "must be in [" << lo << ", " << hi << "]";
-      v.push_back(violation(p + key, x, w.str()));
-    }
-  };
-  in("resolution_m", resolution_m, 0.01, 2);
-  in("voxel_height_m", voxel_height_m, 0.005, 1);
-  in("band_below_m", band_below_m, 0, 50);
-  in("band_above_m", band_above_m, 0.01, 50);
-  in("tile_cells", tile_cells, 4, 512);
-  in("pool_tiles", pool_tiles, 1, 100000);
-  in("support_fraction", support_fraction, 0, 100);
-  in("persist_fraction", persist_fraction, 0, 1);
-  in("filter_radius", filter.radius, 0, 32);
-  in("age_half_life_s", filter.age_half_life_s, 0.001, 1e6);
-  in("count_cap", filter.count_cap, 1, 1e9);
-  in("obstacle_radius_cells", obstacle_radius_cells, 1, 64);
-  in("max_slope_deg", max_slope_deg, 0, 90);
+  std::vector<std::string> v = range_violations(*this, p);
   if (!(max_range_m > min_range_m)) v.push_back(violation(p + "max_range_m", max_range_m, "must be greater than min_range_m"));
   const double nz = (band_below_m + band_above_m) / voxel_height_m;
   if (std::abs(nz - std::round(nz)) > 1e-6 * nz || nz > 4096)

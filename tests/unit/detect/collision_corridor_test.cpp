@@ -114,7 +114,7 @@ TEST(CollisionCorridor, BadOptionsNameKeyAndValue) {
   o.length_m = NAN;
   v = o.violations();
   ASSERT_EQ(v.size(), 2u);
-  EXPECT_EQ(v[0], "corridor.length_m = nan: must be in [0.01, 100000]");
+  EXPECT_EQ(v[0], "corridor.length_m = nan: must be a finite number");
   EXPECT_EQ(v[1], "corridor.min_speed_m_s = -1: must be in [0, 1000]");
   const std::string m = test::error_message([&] { make_corridor(o, Rigid{}, kNone, kCameraUp); }, ExitCode::kUsage);
   EXPECT_CONTAINS(m, "corridor.min_speed_m_s = -1");
