@@ -125,7 +125,10 @@ std::vector<ObstacleObservation> region_obstacles(const Foveation& fov, const Fo
     }
     s.values.clear();
     for (int n = 0; n < fov.nodes(); ++n)
-      if (is_outside[size_t(n)] && std::isfinite(nodes.disparity[size_t(n)])) s.values.push_back(nodes.disparity[size_t(n)]);
+      if (is_outside[size_t(n)] && std::isfinite(nodes.disparity[size_t(n)]))
+        s.values.push_back(nodes.disparity[size_t(n)]);
+      else if (is_outside[size_t(n)] && o.missing_outside_far)
+        s.values.push_back(float(-g.doffs));  // infinitely far (region_obstacles.hpp: why)
     if (!s.values.empty()) sum.outside_disparity = lower_median(s.values);
     const std::vector<cv::Point>& bpx = s.boundary[size_t(r)];
     sum.boundary_pixels = int(bpx.size());

@@ -14,7 +14,15 @@
 //   boundary_disparity_var = their variance (about their mean)
 //   boundary_points        = boundary pixels with a finite disparity
 //   outside disparity      = median disparity of the nodes of other regions
-//                            adjacent to R's boundary nodes
+//                            adjacent to R's boundary nodes (those without a
+//                            disparity left out; with missing_outside_far they
+//                            count as infinitely far, disparity -doffs)
+// Why missing_outside_far: for a matcher with a texture threshold, a node
+// without disparity is textureless, under a flying camera mostly sky, and a
+// small object seen against the sky has mostly such nodes around it. Left out,
+// its few measured neighbours decide, and those are often nodes straddling its
+// own outline (left in the background region by their sky intensity) that carry
+// its own disparity: it is then never "nearer" than its surroundings.
 // A region becomes an obstacle when, in this order (RegionSummary::verdict):
 //  - "no_boundary_disparity": fewer than min_boundary_nodes boundary nodes have
 //    a disparity, or their median + doffs <= 0 (no finite depth);
@@ -55,6 +63,7 @@ struct RegionOptions {
   double max_region_fraction = 0.5;   // regions covering more of the image are background
   double min_contrast_px = 1.0;       // boundary disparity over the surroundings', px
   double sigma_d_px = 0.25;           // 1-sigma disparity error of the stereo error model, px
+  bool missing_outside_far = false;   // outside nodes without disparity count as infinitely far
 
   template <class V>
   void visit(V& v) {
@@ -65,6 +74,8 @@ struct RegionOptions {
     v("min_contrast_px", min_contrast_px,
       Meta("An obstacle's boundary disparity exceeds its surroundings' by at least this").in("px").range(0, 1e4));
     v("sigma_d_px", sigma_d_px, Meta("1-sigma disparity error for the centre covariance").in("px").range(0, 1e3));
+    v("missing_outside_far", missing_outside_far,
+      Meta("Neighbouring nodes without disparity count as infinitely far in a region's outside disparity"));
   }
   // Every violation "<prefix><key> = <value>: <why>" (the ranges above).
   std::vector<std::string> violations(const std::string& prefix = "region.") const;

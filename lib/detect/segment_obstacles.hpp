@@ -12,7 +12,8 @@
 //   affinity.reference_quantile, affinity.plane_reference,
 //   segment.max_regions, segment.min_region_nodes, segment.max_cut_cost,
 //   region.max_boundary_var_px2, region.min_boundary_nodes,
-//   region.max_region_fraction, region.min_contrast_px, region.sigma_d_px.
+//   region.max_region_fraction, region.min_contrast_px, region.sigma_d_px,
+//   region.missing_outside_far.
 #include <opencv2/core.hpp>
 
 #include <memory>

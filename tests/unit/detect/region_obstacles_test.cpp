@@ -1,7 +1,8 @@
 // Region statistics and verdicts on a fixed segmentation of a near box: the
 // edge-consistency check rejects a box whose boundary disparities scatter,
 // ignores its interior, and the other verdicts (background, not nearer, no
-// boundary disparity) each have their case; the image ellipse and the 3D
+// boundary disparity) each have their case, with outside nodes without
+// disparity left out or (missing_outside_far) counted as far; the image ellipse and the 3D
 // ellipsoid of a box of known size.
 #include <gtest/gtest.h>
 
@@ -128,6 +129,45 @@ TEST(RegionObstacles, BackgroundNotNearerAndMissingDisparityVerdicts) {
   const cv::Mat none = fx.perturbed([](int) { return true; }, [](int) { return NAN; });
   EXPECT_TRUE(fx.obstacles(none, RegionOptions{}, sums).empty());
   EXPECT_EQ(sums[size_t(fx.box_region)].verdict, "no_boundary_disparity");
+}
+
+// A near box against a blank sky (no disparity around it) except for a third
+// of its outside neighbours, which carry the box's own disparity (as nodes
+// straddling its outline do): by default those few decide and the box is not
+// nearer; with missing_outside_far the blank neighbours count as infinitely far.
+TEST(RegionObstacles, MissingOutsideDisparityCountsAsFarWhenAsked) {
+  const Fixture& fx = fixture();
+  const Foveation& f = *fx.chain.foveation;
+  const auto& lab = fx.chain.segmentation.label;
+  std::vector<char> outside(lab.size(), 0);
+  for (const auto& [i, j] : f.edges())
+    if ((lab[size_t(i)] == fx.box_region) != (lab[size_t(j)] == fx.box_region))
+      outside[size_t(lab[size_t(i)] == fx.box_region ? j : i)] = 1;
+  cv::Mat d = fx.frame.disparity.clone();
+  const float box_d = float(fx.frame.cam.fx * fx.frame.cam.baseline_m / kBox.z);
+  int k = 0, kept = 0;
+  for (int n = 0; n < f.nodes(); ++n) {
+    if (lab[size_t(n)] == fx.box_region) continue;
+    const bool keep = outside[size_t(n)] && k++ % 3 == 0;
+    kept += keep;
+    for (int p = 0; p < f.pixel_count(n); ++p)
+      d.at<float>(f.pixels(n)[p] / d.cols, f.pixels(n)[p] % d.cols) = keep ? box_d : NAN;
+  }
+  ASSERT_GE(kept, 2);
+  std::vector<RegionSummary> sums;
+  EXPECT_TRUE(fx.obstacles(d, RegionOptions{}, sums).empty());
+  EXPECT_EQ(sums[size_t(fx.box_region)].verdict, "not_nearer");
+  EXPECT_NEAR(sums[size_t(fx.box_region)].outside_disparity, box_d, 0.01);
+  RegionOptions far;
+  far.missing_outside_far = true;
+  EXPECT_EQ(fx.obstacles(d, far, sums).size(), 1u);
+  EXPECT_EQ(sums[size_t(fx.box_region)].verdict, "obstacle");
+  EXPECT_EQ(sums[size_t(fx.box_region)].outside_disparity, -fx.frame.cam.doffs);
+  // With every neighbour measured the option changes nothing.
+  std::vector<RegionSummary> plain;
+  fx.obstacles(fx.frame.disparity, RegionOptions{}, plain);
+  fx.obstacles(fx.frame.disparity, far, sums);
+  EXPECT_EQ(sums[size_t(fx.box_region)].outside_disparity, plain[size_t(fx.box_region)].outside_disparity);
 }
 
 TEST(RegionObstacles, EllipseAndEllipsoidOfABox) {
