@@ -64,3 +64,7 @@ target_compile_definitions(terrain_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CM
 noctua_add_test(detect_cli_test SOURCES detect_cli_test.cpp LIBS cli_helpers noctua_io)
 add_dependencies(detect_cli_test noctua-detect)
 target_compile_definitions(detect_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+noctua_add_test(detect_uav_synth_cli_test SOURCES detect_uav_synth_cli_test.cpp LIBS cli_helpers noctua_io noctua_viz
+                LABELS slow)
+add_dependencies(detect_uav_synth_cli_test noctua-detect noctua-disparity noctua-synth)
+target_compile_definitions(detect_uav_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
