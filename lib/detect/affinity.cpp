@@ -25,24 +25,7 @@ constexpr double kTukey = 4.685;     // biweight cut-off in robust spreads (95% 
 }  // namespace
 
 std::vector<std::string> AffinityOptions::violations(const std::string& p) const {
-  std::vector<std::string> v;
-  auto in = [&](const char* key, double x, double lo, double hi) {
-    if (!(x >= lo && x <= hi)) {
-      std::ostringstream w;
-      w << "must be in [" << lo << ", " << hi << "]";
-      v.push_back(violation(p + key, x, w.str()));
-    }
-  };
-  in("intensity_alpha", intensity_alpha, 0, 1e6);
-  in("intensity_mu", intensity_mu, 0, 1e6);
-  in("intensity_sigma", intensity_sigma, 1e-6, 1e6);
-  in("disparity_alpha", disparity_alpha, 0, 1e6);
-  in("disparity_mu", disparity_mu, 0, 1e4);
-  in("disparity_sigma", disparity_sigma, 1e-6, 1e4);
-  in("terminal_weight", terminal_weight, 0, 1e6);
-  in("contrast_full", contrast_full, 1e-3, 1e3);
-  in("min_spread_px", min_spread_px, 1e-3, 1e4);
-  in("reference_quantile", reference_quantile, 0, 0.5);
+  std::vector<std::string> v = range_violations(*this, p);
   if (!(intensity_alpha + disparity_alpha > 0))
     v.push_back(violation(p + "disparity_alpha", disparity_alpha, "intensity_alpha + disparity_alpha must be > 0"));
   return v;

@@ -39,22 +39,7 @@ double gather_intensity(const cv::Mat& image, const int* px, int n, float* out) 
 }  // namespace
 
 std::vector<std::string> FoveationOptions::violations(const std::string& p) const {
-  std::vector<std::string> v;
-  auto in = [&](const char* key, double x, double lo, double hi) {
-    if (!(x >= lo && x <= hi)) {
-      std::ostringstream w;
-      w << "must be in [" << lo << ", " << hi << "]";
-      v.push_back(violation(p + key, x, w.str()));
-    }
-  };
-  in("rings", rings, 1, 256);
-  in("sectors", sectors, 3, 1024);
-  in("fovea_radius_px", fovea_radius_px, 1, 1e5);
-  in("fovea_grid", fovea_grid, 1, 64);
-  in("centre_x", centre_x, -1, 1e5);
-  in("centre_y", centre_y, -1, 1e5);
-  in("min_valid_fraction", min_valid_fraction, 0, 1);
-  return v;
+  return range_violations(*this, p);
 }
 
 Foveation::Foveation(cv::Size size, const FoveationOptions& o) : opt_(o), size_(size) {

@@ -13,12 +13,6 @@ namespace noctua::detect {
 
 namespace {
 
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
-
 // libmaxflow's default on an allocation failure is exit(1): report it instead.
 void flow_error(const char* what) { throw_runtime("segment", "", std::string("max-flow: ") + what); }
 
@@ -28,18 +22,7 @@ SegmentationScratch::SegmentationScratch() = default;
 SegmentationScratch::~SegmentationScratch() = default;
 
 std::vector<std::string> SegmentationOptions::violations(const std::string& p) const {
-  std::vector<std::string> v;
-  auto in = [&](const char* key, double x, double lo, double hi) {
-    if (!(x >= lo && x <= hi)) {
-      std::ostringstream w;
-      w << "must be in [" << lo << ", " << hi << "]";
-      v.push_back(violation(p + key, x, w.str()));
-    }
-  };
-  in("max_regions", max_regions, 1, 1024);
-  in("min_region_nodes", min_region_nodes, 1, 1e6);
-  in("max_cut_cost", max_cut_cost, 0, 1);
-  return v;
+  return range_violations(*this, p);
 }
 
 void segment_nodes(const Foveation& fov, const FoveatedNodes& nodes, const std::vector<double>& weights,

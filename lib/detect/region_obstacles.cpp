@@ -10,12 +10,6 @@ namespace noctua::detect {
 
 namespace {
 
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
-
 double lower_median(std::vector<float>& v) {
   auto mid = v.begin() + (v.size() - 1) / 2;
   std::nth_element(v.begin(), mid, v.end());
@@ -30,20 +24,7 @@ cv::Vec3d back_project(double u, double v, double d, const stereo::StereoGeometr
 }  // namespace
 
 std::vector<std::string> RegionOptions::violations(const std::string& p) const {
-  std::vector<std::string> v;
-  auto in = [&](const char* key, double x, double lo, double hi) {
-    if (!(x >= lo && x <= hi)) {
-      std::ostringstream w;
-      w << "must be in [" << lo << ", " << hi << "]";
-      v.push_back(violation(p + key, x, w.str()));
-    }
-  };
-  in("max_boundary_var_px2", max_boundary_var_px2, 0, 1e6);
-  in("min_boundary_nodes", min_boundary_nodes, 1, 1e6);
-  in("max_region_fraction", max_region_fraction, 0, 1);
-  in("min_contrast_px", min_contrast_px, 0, 1e4);
-  in("sigma_d_px", sigma_d_px, 0, 1e3);
-  return v;
+  return range_violations(*this, p);
 }
 
 std::vector<ObstacleObservation> region_obstacles(const Foveation& fov, const FoveatedNodes& nodes,
