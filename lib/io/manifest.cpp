@@ -2,6 +2,7 @@
 
 #include <glob.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
 
@@ -145,6 +146,29 @@ std::vector<std::optional<Rigid>> camera_poses(const Sequence& seq) {
     out[i] = pose_from_json(seq.frames[i].pose, seq.source, "frames[" + std::to_string(i) + "].pose") * *rig_from_cam;
   }
   return out;
+}
+
+std::vector<std::string> disparity_ids(const std::string& dir, const std::string& suffix) {
+  namespace fs = std::filesystem;
+  static const std::vector<std::string> kDerived = {".confidence.exr", ".depth.exr", ".sigma.exr", ".removed.exr",
+                                                    ".right.exr"};
+  if (!fs::is_directory(dir)) throw_usage("", dir, "input", dir, "not a directory");
+  auto ends_with = [](const std::string& s, const std::string& e) {
+    return s.size() > e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+  };
+  std::vector<std::string> ids;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string name = fs::relative(e.path(), dir).generic_string();
+    if (!e.is_regular_file() || !ends_with(name, suffix)) continue;
+    bool derived = false;
+    for (const auto& a : kDerived) derived = derived || (a != suffix && ends_with(name, a));
+    const std::string id = name.substr(0, name.size() - suffix.size());
+    const bool level = suffix == ".exr" && id.size() > 3 && id[id.size() - 3] == '.' && id[id.size() - 2] == 'L';
+    if (!derived && !level) ids.push_back(id);
+  }
+  std::sort(ids.begin(), ids.end());
+  if (ids.empty()) throw_usage("", dir, "input", dir, "holds no *" + suffix + " disparity");
+  return ids;
 }
 
 }  // namespace noctua::io

@@ -45,6 +45,14 @@ Sequence single_pair(const std::string& left, const std::string& right);
 // when some frame has a pose but the rig's mount is missing, or a pose is bad.
 std::vector<std::optional<Rigid>> camera_poses(const Sequence& seq);
 
+// Frame ids of the disparities <id><suffix> under `dir` (recursively: ids may
+// hold directories, "kitti2015/000045"), sorted. Skipped: the derived files
+// noctua-disparity and noctua-filter write beside a disparity (.confidence.exr,
+// .depth.exr, .sigma.exr, .removed.exr, .right.exr) and, for suffix ".exr", the
+// other pyramid levels <id>.L<k>.exr. Throws a usage Error (key "input") when
+// `dir` is no directory or holds none.
+std::vector<std::string> disparity_ids(const std::string& dir, const std::string& suffix);
+
 // An id usable as a relative output path: non-empty, no "..", not absolute.
 void check_frame_id(const std::string& id, const std::string& source);
 

@@ -47,10 +47,6 @@ using namespace noctua;
 namespace {
 
 const char* kTool = "noctua-detect";
-// Derived files of noctua-disparity / noctua-filter beside a disparity: not frames.
-const std::vector<std::string> kAuxSuffixes = {".confidence.exr", ".depth.exr", ".sigma.exr", ".removed.exr",
-                                               ".right.exr"};
-
 void declare(app::Tool& tool) {
   tool.io_option("disparity", "Disparity of a single frame (camera model from its sidecar)");
   tool.io_option("input", "Directory of disparities <id><input_suffix> with sidecars (noctua-disparity/-filter --out)");
@@ -132,25 +128,7 @@ std::vector<FrameFiles> list_frames(const OptionSet& o) {
     if (out.empty()) throw_usage(kTool, m, "frames", "[]", "no frames");
     return out;
   }
-  if (!fs::is_directory(dir)) throw_usage(kTool, dir, "input", dir, "not a directory");
-  std::vector<std::string> ids;
-  auto ends_with = [](const std::string& s, const std::string& e) {
-    return s.size() > e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
-  };
-  // Ids may hold directories ("kitti2015/000045"), as noctua-disparity writes them.
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    const std::string name = fs::relative(e.path(), dir).generic_string();
-    if (!e.is_regular_file() || !ends_with(name, suffix)) continue;
-    bool aux = false;
-    for (const auto& a : kAuxSuffixes) aux = aux || (a != suffix && ends_with(name, a));
-    const std::string id = name.substr(0, name.size() - suffix.size());
-    // noctua-disparity's multi-level outputs <id>.L<k>.exr are other levels of <id>.
-    const bool level = suffix == ".exr" && id.size() > 3 && id[id.size() - 3] == '.' && id[id.size() - 2] == 'L';
-    if (!aux && !level) ids.push_back(id);
-  }
-  std::sort(ids.begin(), ids.end());
-  if (ids.empty()) throw_usage(kTool, dir, "input", dir, "holds no *" + suffix + " disparity");
-  for (const auto& id : ids) out.push_back({id, path(id), "", std::nullopt, std::nullopt});
+  for (const auto& id : io::disparity_ids(dir, suffix)) out.push_back({id, path(id), "", std::nullopt, std::nullopt});
   return out;
 }
 

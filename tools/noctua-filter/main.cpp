@@ -26,11 +26,6 @@ using namespace noctua;
 
 namespace {
 
-// Derived files noctua-disparity and noctua-filter write beside a disparity; a
-// directory listing skips them when looking for inputs.
-const std::vector<std::string> kAuxSuffixes = {".confidence.exr", ".depth.exr", ".sigma.exr", ".removed.exr",
-                                               ".right.exr"};
-
 void declare(app::Tool& tool) {
   tool.io_option("disparity", "Disparity file of a single frame (camera model and level from its sidecar)");
   tool.io_option("input", "Directory of disparities <id><input_suffix> (e.g. noctua-disparity's --out)");
@@ -144,25 +139,7 @@ std::vector<FrameFiles> list_input(const OptionSet& o) {
     }
     return out;
   }
-  if (!fs::is_directory(dir)) throw_usage("noctua-filter", dir, "input", dir, "not a directory");
-  std::vector<std::string> ids;
-  // Ids may hold directories ("kitti2015/000045"), as noctua-disparity writes them.
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (!e.is_regular_file()) continue;
-    const std::string name = fs::relative(e.path(), dir).generic_string();
-    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
-      continue;
-    bool aux = false;
-    for (const auto& a : kAuxSuffixes)
-      aux = aux || (a != suffix && name.size() > a.size() && name.compare(name.size() - a.size(), a.size(), a) == 0);
-    const std::string id = name.substr(0, name.size() - suffix.size());
-    // noctua-disparity's multi-level outputs <id>.L<k>.exr are other levels of <id>.
-    const bool level = suffix == ".exr" && id.size() > 3 && id[id.size() - 3] == '.' && id[id.size() - 2] == 'L';
-    if (!aux && !level) ids.push_back(id);
-  }
-  std::sort(ids.begin(), ids.end());
-  if (ids.empty()) throw_usage("noctua-filter", dir, "input", dir, "holds no *" + suffix + " disparity");
-  for (const auto& id : ids) out.push_back(files(id));
+  for (const auto& id : io::disparity_ids(dir, suffix)) out.push_back(files(id));
   return out;
 }
 
