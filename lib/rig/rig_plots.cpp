@@ -2,9 +2,13 @@
 
 #include <cstdio>
 
-#include "rig/svg_plot.hpp"
+#include "viz/svg_plot.hpp"
 
 namespace noctua::rig {
+using viz::LinePlot;
+using viz::PlotSeries;
+using viz::render_svg;
+
 namespace {
 
 constexpr int kSamples = 200;  // points per curve: smooth at plot size

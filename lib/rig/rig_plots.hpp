@@ -1,5 +1,5 @@
 #pragma once
-// The two plots of noctua-rig as SVG documents (see svg_plot.hpp):
+// The two plots of noctua-rig as SVG documents (see viz/svg_plot.hpp):
 //  - range accuracy: dz over depth per pair, drawn over the pair's range field
 //    within the ranges.* sweep, with the requirement (max_dz_m line and the
 //    max_dz_percent % of Z slope, dashed);

@@ -3,170 +3,136 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
-#include <stdexcept>
+#include <limits>
 
 namespace noctua::viz {
 namespace {
 
-// Colour-blind-safe palette (Okabe-Ito), in order of use.
-const char* const kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
+constexpr const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                    "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+constexpr int kLeft = 70, kRight = 170, kTop = 40, kBottom = 55;  // margins, px; legend on the right
 
-std::string escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
+std::string fmt(const char* format, double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
 }
 
-// Shortest of %g that shows the tick step's precision.
+std::string px(double v) { return fmt("%.2f", v); }
+
+std::string escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '&') out += "&amp;";
+    else if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+
+// Tick label with as many decimals as the tick step needs (0.25 -> 2, 5 -> 0).
 std::string tick_label(double v, double step) {
-  if (std::abs(v) < step * 1e-9) v = 0;
-  char buf[32];
-  const int decimals = std::max(0, int(std::ceil(-std::log10(step) - 1e-9)));
-  if (std::abs(v) >= 1e6 || (v != 0 && std::abs(v) < 1e-4))
-    std::snprintf(buf, sizeof buf, "%.3g", v);
-  else
-    std::snprintf(buf, sizeof buf, "%.*f", std::min(decimals, 6), v);
+  int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, std::abs(v) < step * 1e-6 ? 0.0 : v);
   return buf;
 }
 
 struct Range {
-  double lo, hi;
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  void add(double v) { lo = std::min(lo, v), hi = std::max(hi, v); }
+  // A single value still needs an axis of some width.
+  void widen_if_flat() {
+    if (hi > lo) return;
+    double half = lo == 0 ? 1.0 : std::abs(lo) * 0.5;
+    lo -= half, hi += half;
+  }
 };
-
-Range data_range(const std::vector<PlotSeries>& series, bool x) {
-  Range r{INFINITY, -INFINITY};
-  for (const auto& s : series)
-    for (size_t i = 0; i < s.x.size(); ++i)
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
-        const double v = x ? s.x[i] : s.y[i];
-        r.lo = std::min(r.lo, v), r.hi = std::max(r.hi, v);
-      }
-  if (!(r.lo <= r.hi)) r = {0, 1};
-  if (r.hi - r.lo < 1e-12 * std::max(1.0, std::abs(r.hi))) r.lo -= 0.5, r.hi += 0.5;  // one value: a unit span
-  return r;
-}
-
-// The axis range: given limits where finite, else the data's padded to ticks.
-Range axis(double lo, double hi, Range data) {
-  const std::vector<double> t = nice_ticks(data.lo, data.hi);
-  return {std::isfinite(lo) ? lo : t.front(), std::isfinite(hi) ? hi : t.back()};
-}
 
 }  // namespace
 
 std::vector<double> nice_ticks(double lo, double hi, int target) {
-  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return {lo, hi};
-  const double raw = (hi - lo) / std::max(1, target);
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = mag;
-  for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (m * mag >= raw) {
-      step = m * mag;
-      break;
-    }
-  std::vector<double> t;
-  for (double v = std::floor(lo / step) * step; v < hi + step * 0.999; v += step) t.push_back(v);
-  return t;
+  double raw = (hi - lo) / std::max(1, target);
+  double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double norm = raw / mag;
+  double step = (norm <= 1 ? 1 : norm <= 2 ? 2 : norm <= 5 ? 5 : 10) * mag;
+  // The tolerance keeps a bound that is a multiple of step from gaining an extra tick.
+  double first = std::floor(lo / step + 1e-9), last = std::ceil(hi / step - 1e-9);
+  std::vector<double> ticks;
+  for (double k = first; k <= last; ++k) ticks.push_back(k * step);
+  return ticks;
 }
 
-std::string svg_plot(const PlotSpec& spec, const std::vector<PlotSeries>& series) {
-  if (spec.width < 100 || spec.width > 10000 || spec.height < 100 || spec.height > 10000)
-    throw std::invalid_argument("svg_plot: size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                                " outside [100, 10000] pixels");
-  for (const auto& s : series)
-    if (s.x.size() != s.y.size())
-      throw std::invalid_argument("svg_plot: series '" + s.name + "' has " + std::to_string(s.x.size()) + " x and " +
-                                  std::to_string(s.y.size()) + " y values");
-  const Range xr = axis(spec.x_min, spec.x_max, data_range(series, true));
-  const Range yr = axis(spec.y_min, spec.y_max, data_range(series, false));
-  // Plot area inside margins for the ticks, labels and title.
-  const double L = 70, R = spec.width - 20.0, T = spec.title.empty() ? 20 : 40, B = spec.height - 50.0;
-  auto px = [&](double x) { return L + (x - xr.lo) / (xr.hi - xr.lo) * (R - L); };
-  auto py = [&](double y) { return B - (y - yr.lo) / (yr.hi - yr.lo) * (B - T); };
-  auto inside = [&](double x, double y) { return x >= xr.lo && x <= xr.hi && y >= yr.lo && y <= yr.hi; };
+std::string render_svg(const LinePlot& plot, int width, int height) {
+  Range xr, yr;
+  yr.add(0);
+  for (const auto& s : plot.series)
+    for (const auto& [x, y] : s.points) xr.add(x), yr.add(y);
+  for (const auto& l : plot.lines) yr.add(l.y);
+  if (!std::isfinite(xr.lo)) xr.add(0);  // no data at all: an empty frame
+  xr.widen_if_flat();
+  yr.widen_if_flat();
+  std::vector<double> xt = nice_ticks(xr.lo, xr.hi, 8), yt = nice_ticks(yr.lo, yr.hi, 6);
+  double x0 = xt.front(), x1 = xt.back(), y0 = yt.front(), y1 = yt.back();
+  double pw = width - kLeft - kRight, ph = height - kTop - kBottom;
+  auto sx = [&](double x) { return kLeft + (x - x0) / (x1 - x0) * pw; };
+  auto sy = [&](double y) { return kTop + ph - (y - y0) / (y1 - y0) * ph; };
 
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(1);
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << spec.width << "\" height=\"" << spec.height
-    << "\" viewBox=\"0 0 " << spec.width << ' ' << spec.height << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  if (!spec.title.empty())
-    o << "<text x=\"" << spec.width / 2.0 << "\" y=\"24\" text-anchor=\"middle\" font-size=\"14\">" << escape(spec.title)
-      << "</text>\n";
-  // Grid and ticks.
-  const std::vector<double> xt = nice_ticks(xr.lo, xr.hi), yt = nice_ticks(yr.lo, yr.hi);
+  std::string o = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) + "\" height=\"" +
+       std::to_string(height) + "\" viewBox=\"0 0 " + std::to_string(width) + " " + std::to_string(height) +
+       "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  o += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o += "<text x=\"" + px(kLeft + pw / 2) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" +
+       escape(plot.title) + "</text>\n";
   for (double t : xt) {
-    if (t < xr.lo - 1e-12 || t > xr.hi + 1e-12) continue;
-    o << "<line x1=\"" << px(t) << "\" y1=\"" << T << "\" x2=\"" << px(t) << "\" y2=\"" << B
-      << "\" stroke=\"#ddd\"/><text x=\"" << px(t) << "\" y=\"" << B + 16 << "\" text-anchor=\"middle\">"
-      << tick_label(t, xt.size() > 1 ? xt[1] - xt[0] : 1) << "</text>\n";
+    o += "<line x1=\"" + px(sx(t)) + "\" y1=\"" + px(kTop) + "\" x2=\"" + px(sx(t)) + "\" y2=\"" + px(kTop + ph) +
+         "\" stroke=\"#e0e0e0\"/>\n";
+    o += "<text x=\"" + px(sx(t)) + "\" y=\"" + px(kTop + ph + 16) + "\" text-anchor=\"middle\">" +
+         tick_label(t, xt[1] - xt[0]) + "</text>\n";
   }
   for (double t : yt) {
-    if (t < yr.lo - 1e-12 || t > yr.hi + 1e-12) continue;
-    o << "<line x1=\"" << L << "\" y1=\"" << py(t) << "\" x2=\"" << R << "\" y2=\"" << py(t)
-      << "\" stroke=\"#ddd\"/><text x=\"" << L - 6 << "\" y=\"" << py(t) + 4 << "\" text-anchor=\"end\">"
-      << tick_label(t, yt.size() > 1 ? yt[1] - yt[0] : 1) << "</text>\n";
+    o += "<line x1=\"" + px(kLeft) + "\" y1=\"" + px(sy(t)) + "\" x2=\"" + px(kLeft + pw) + "\" y2=\"" + px(sy(t)) +
+         "\" stroke=\"#e0e0e0\"/>\n";
+    o += "<text x=\"" + px(kLeft - 6) + "\" y=\"" + px(sy(t) + 4) + "\" text-anchor=\"end\">" +
+         tick_label(t, yt[1] - yt[0]) + "</text>\n";
   }
-  o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << R - L << "\" height=\"" << B - T
-    << "\" fill=\"none\" stroke=\"#333\"/>\n";
-  o << "<text x=\"" << (L + R) / 2 << "\" y=\"" << spec.height - 12 << "\" text-anchor=\"middle\">"
-    << escape(spec.x_label) << "</text>\n";
-  o << "<text transform=\"translate(16," << (T + B) / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-    << escape(spec.y_label) << "</text>\n";
-  // Series, clipped to the plot area.
-  o << "<defs><clipPath id=\"area\"><rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << R - L << "\" height=\""
-    << B - T << "\"/></clipPath></defs>\n<g clip-path=\"url(#area)\">\n";
-  size_t next = 0;
-  std::vector<std::pair<std::string, std::string>> legend;
-  for (const auto& s : series) {
-    const std::string colour = s.colour.empty() ? kPalette[next++ % (sizeof kPalette / sizeof *kPalette)] : s.colour;
-    if (!s.name.empty()) legend.push_back({s.name, colour});
-    if (s.style == PlotSeries::Style::points) {
-      for (size_t i = 0; i < s.x.size(); ++i)
-        if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]) && inside(s.x[i], s.y[i]))
-          o << "<circle cx=\"" << px(s.x[i]) << "\" cy=\"" << py(s.y[i]) << "\" r=\"2.5\" fill=\"" << colour << "\"/>\n";
-      continue;
+  o += "<rect x=\"" + px(kLeft) + "\" y=\"" + px(kTop) + "\" width=\"" + px(pw) + "\" height=\"" + px(ph) +
+       "\" fill=\"none\" stroke=\"black\"/>\n";
+  o += "<text x=\"" + px(kLeft + pw / 2) + "\" y=\"" + px(height - 14) + "\" text-anchor=\"middle\">" +
+       escape(plot.x_label) + "</text>\n";
+  o += "<text transform=\"translate(18 " + px(kTop + ph / 2) + ") rotate(-90)\" text-anchor=\"middle\">" +
+       escape(plot.y_label) + "</text>\n";
+  for (const auto& l : plot.lines) {
+    o += "<line x1=\"" + px(kLeft) + "\" y1=\"" + px(sy(l.y)) + "\" x2=\"" + px(kLeft + pw) + "\" y2=\"" +
+         px(sy(l.y)) + "\" stroke=\"#555555\" stroke-dasharray=\"3 3\"/>\n";
+    o += "<text x=\"" + px(kLeft + pw - 4) + "\" y=\"" + px(sy(l.y) - 4) + "\" text-anchor=\"end\" fill=\"#555555\">" +
+         escape(l.label) + "</text>\n";
+  }
+  int entry = 0;
+  for (size_t i = 0; i < plot.series.size(); ++i) {
+    const PlotSeries& s = plot.series[i];
+    if (s.points.empty()) continue;
+    const char* colour = kPalette[i % (sizeof kPalette / sizeof kPalette[0])];
+    std::string dash = s.dashed ? "\" stroke-dasharray=\"6 4" : "";
+    if (s.markers) {
+      for (const auto& [x, y] : s.points)
+        o += "<circle cx=\"" + px(sx(x)) + "\" cy=\"" + px(sy(y)) + "\" r=\"2.5\" fill=\"" + colour + "\"/>\n";
+    } else {
+      o += "<polyline fill=\"none\" stroke=\"" + std::string(colour) + "\" stroke-width=\"2" + dash + "\" points=\"";
+      for (size_t k = 0; k < s.points.size(); ++k)
+        o += (k ? " " : "") + px(sx(s.points[k].first)) + "," + px(sy(s.points[k].second));
+      o += "\"/>\n";
     }
-    // Lines (and steps) break at non-finite pairs.
-    std::string pts;
-    auto flush = [&] {
-      if (!pts.empty()) o << "<polyline fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"1.5\" points=\"" << pts << "\"/>\n";
-      pts.clear();
-    };
-    char buf[64];
-    for (size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-        flush();
-        continue;
-      }
-      if (s.style == PlotSeries::Style::steps && !pts.empty()) {
-        std::snprintf(buf, sizeof buf, "%.1f,%.1f ", px(s.x[i]), py(s.y[i - 1]));
-        pts += buf;
-      }
-      std::snprintf(buf, sizeof buf, "%.1f,%.1f ", px(s.x[i]), py(s.y[i]));
-      pts += buf;
-    }
-    flush();
+    double ly = kTop + 10 + 18 * entry++, lx = kLeft + pw + 12;
+    o += "<line x1=\"" + px(lx) + "\" y1=\"" + px(ly) + "\" x2=\"" + px(lx + 24) + "\" y2=\"" + px(ly) +
+         "\" stroke=\"" + colour + "\" stroke-width=\"2" + dash + "\"/>\n";
+    o += "<text x=\"" + px(lx + 30) + "\" y=\"" + px(ly + 4) + "\">" + escape(s.label) + "</text>\n";
   }
-  o << "</g>\n";
-  for (size_t i = 0; i < legend.size(); ++i) {
-    const double y = T + 14 + 16.0 * double(i);
-    o << "<line x1=\"" << R - 150 << "\" y1=\"" << y - 4 << "\" x2=\"" << R - 130 << "\" y2=\"" << y - 4 << "\" stroke=\""
-      << legend[i].second << "\" stroke-width=\"3\"/><text x=\"" << R - 125 << "\" y=\"" << y << "\">"
-      << escape(legend[i].first) << "</text>\n";
-  }
-  o << "</svg>\n";
-  return o.str();
+  o += "</svg>\n";
+  return o;
 }
 
 }  // namespace noctua::viz

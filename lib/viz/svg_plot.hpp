@@ -1,33 +1,38 @@
 #pragma once
-// Self-contained SVG line and scatter plots for reports and must-show figures
-// (error vs range against a theoretical curve, histograms as steps): axes with
-// "nice" ticks (1, 2, 5 x 10^k), labels, a legend, no external assets.
-#include <limits>
+// A minimal line plot rendered as a self-contained SVG document (no scripts, no
+// external fonts or styles): linear axes with 1-2-5 ticks, one coloured
+// polyline (or a dot per point) per series, labelled horizontal reference
+// lines, a legend.
+// Deterministic text (fixed number formatting), so equal plots are equal bytes.
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace noctua::viz {
 
 struct PlotSeries {
-  std::string name;              // legend text ("" = not in the legend)
-  std::vector<double> x, y;      // same length; non-finite pairs are skipped (a line breaks there)
-  enum class Style { line, points, steps } style = Style::line;
-  std::string colour = "";       // CSS colour; "" = the palette's next
+  std::string label;
+  std::vector<std::pair<double, double>> points;  // (x, y) in data units, drawn in order
+  bool dashed = false;
+  bool markers = false;  // a dot per point instead of a line (measurements)
 };
 
-struct PlotSpec {
+struct PlotLine {
+  std::string label;  // written at the right end of the line
+  double y = 0;       // a horizontal line at this data value
+};
+
+struct LinePlot {
   std::string title, x_label, y_label;
-  int width = 640, height = 400;  // pixels
-  // Axis ranges; NaN = from the data (padded to the enclosing ticks).
-  static constexpr double kAuto = std::numeric_limits<double>::quiet_NaN();
-  double x_min = kAuto, x_max = kAuto, y_min = kAuto, y_max = kAuto;
+  std::vector<PlotSeries> series;  // empty series are left out (also from the legend)
+  std::vector<PlotLine> lines;
 };
 
-// The plot as an <svg> document. Throws std::invalid_argument when a series'
-// x and y differ in length or the size is not in [100, 10000] pixels.
-std::string svg_plot(const PlotSpec& spec, const std::vector<PlotSeries>& series);
+// Ascending tick values k * step (step = 1, 2 or 5 x 10^n) covering [lo, hi] with
+// about `target` intervals; the first tick <= lo and the last >= hi. lo < hi.
+std::vector<double> nice_ticks(double lo, double hi, int target);
 
-// Tick positions covering [lo, hi] with about `target` steps of 1, 2 or 5 x 10^k.
-std::vector<double> nice_ticks(double lo, double hi, int target = 6);
+// The x axis spans the data; the y axis spans the data, the lines and 0.
+std::string render_svg(const LinePlot& plot, int width_px = 760, int height_px = 480);
 
 }  // namespace noctua::viz

@@ -110,14 +110,15 @@ TEST(cli_test_detect_uav, SignTrackedWithinTwoDzWithoutFalseAlarm) {
   EXPECT_EQ(false_alarms, 0u);
   EXPECT_GT(errors.size(), frames / 2) << "detected too late";
 
-  viz::PlotSpec spec;
-  spec.title = "uav-pole: sign track position error vs range";
-  spec.x_label = "range to the sign [m]";
-  spec.y_label = "error [m]";
-  std::vector<double> rs, curve;
-  for (double x = 0; x <= ranges.front() * 1.05; x += 0.5) rs.push_back(x), curve.push_back(2 * dz(x));
-  const std::string svg = viz::svg_plot(spec, {{"track error", ranges, errors, viz::PlotSeries::Style::points},
-                                              {"2 dz(r) = 2 r^2 / (f B)", rs, curve}});
+  viz::LinePlot plot;
+  plot.title = "uav-pole: sign track position error vs range";
+  plot.x_label = "range to the sign [m]";
+  plot.y_label = "error [m]";
+  viz::PlotSeries measured{"track error", {}, false, true}, bound2{"2 dz(r) = 2 r^2 / (f B)", {}, false};
+  for (size_t i = 0; i < ranges.size(); ++i) measured.points.emplace_back(ranges[i], errors[i]);
+  for (double x = 0; x <= ranges.front() * 1.05; x += 0.5) bound2.points.emplace_back(x, 2 * dz(x));
+  plot.series = {measured, bound2};
+  const std::string svg = viz::render_svg(plot);
   const std::string figure = std::string(NOCTUA_BINARY_DIR) + "/figures/uav-pole-track-error.svg";
   std::filesystem::create_directories(std::filesystem::path(figure).parent_path());
   io::write_text_atomic(figure, svg);
