@@ -1,5 +1,7 @@
 #include "core/error.hpp"
 
+#include <sstream>
+
 namespace noctua {
 
 std::string format_message(const std::string& stage, const std::string& file,
@@ -16,6 +18,12 @@ std::string format_message(const std::string& stage, const std::string& file,
   if (!key.empty()) add(key + " = " + (value.empty() ? std::string("\"\"") : value));
   add(what);
   return m;
+}
+
+std::string violation(const std::string& key, double value, const std::string& why) {
+  std::ostringstream s;
+  s << key << " = " << value << ": " << why;
+  return s.str();
 }
 
 void throw_usage(const std::string& stage, const std::string& file, const std::string& key,

@@ -36,6 +36,10 @@ std::string format_message(const std::string& stage, const std::string& file,
                               const std::string& what);
 // Throws one usage Error "<stage>: v1; v2; ..." when `violations` is not empty:
 // option checks report every violation at once, not the first one.
+// "<key> = <value>: <why>" (value as an ostream prints a double): one entry of
+// an options struct's violations().
+std::string violation(const std::string& key, double value, const std::string& why);
+
 void throw_violations(const std::string& stage, const std::vector<std::string>& violations);
 
 [[noreturn]] void throw_runtime(const std::string& stage, const std::string& file,

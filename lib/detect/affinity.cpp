@@ -2,17 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+
+#include "core/error.hpp"
 
 namespace noctua::detect {
 
 namespace {
-
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
 
 double term(double a, double b, double alpha, double mu, double sigma) {
   const double e = std::max(std::abs(a - b), mu) - mu;

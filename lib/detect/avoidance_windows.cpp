@@ -12,12 +12,6 @@ namespace noctua::detect {
 
 namespace {
 
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
-
 bool reaches(double value, double rate) { return value >= rate - kRateTolerance; }
 
 // Candidate order: nearer the centre first, then left.

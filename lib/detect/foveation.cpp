@@ -13,12 +13,6 @@ namespace {
 
 constexpr int kNodesPerChunk = 64;  // fixed: thread-count independent
 
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
-
 // Lower-middle median of buf[0, n) (reorders it).
 float median_of(float* buf, int n) {
   float* mid = buf + (n - 1) / 2;

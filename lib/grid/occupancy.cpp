@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <sstream>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -22,12 +21,6 @@ constexpr int kBatch = 64;  // pixel rays set up before they are walked
 // layers around the ground, and one task per layer would serialise them.
 constexpr size_t kApplyChunk = 512;
 constexpr size_t kApplyAhead = 4;  // touched blocks whose log-odds are prefetched ahead
-
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
 
 // The thread's marks: a plain maximum (no other thread writes this array) and
 // the block's flag, without a branch (whether a voxel is already marked is

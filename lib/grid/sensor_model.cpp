@@ -1,17 +1,10 @@
 #include "grid/sensor_model.hpp"
 
 #include <algorithm>
-#include <sstream>
+
+#include "core/error.hpp"
 
 namespace noctua::grid {
-
-namespace {
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
-}  // namespace
 
 std::vector<std::string> SensorModel::violations(const std::string& p) const {
   std::vector<std::string> v;

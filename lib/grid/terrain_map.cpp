@@ -14,12 +14,6 @@ namespace {
 
 constexpr int kRowsPerChunk = 8;  // disparity rows per task (fixed: thread-count independent)
 
-std::string violation(const std::string& key, double v, const std::string& why) {
-  std::ostringstream s;
-  s << key << " = " << v << ": " << why;
-  return s.str();
-}
-
 int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
 }  // namespace
