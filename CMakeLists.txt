@@ -45,6 +45,7 @@ add_subdirectory(lib/stereo)
 add_subdirectory(lib/filter)
 add_subdirectory(lib/grid)
 add_subdirectory(lib/detect)
+add_subdirectory(lib/capture)
 add_subdirectory(lib/eval)
 add_subdirectory(lib/app)
 

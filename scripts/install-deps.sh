@@ -19,6 +19,11 @@ PACKAGES=(
   libbenchmark-dev         # benchmarks
   libmaxflow-dev           # Boykov-Kolmogorov max-flow (noctua-detect segmentation)
   liboctomap-dev           # occupancy reference (grid benchmark and agreement test; optional in CMake)
+  libaravis-dev            # noctua-capture: GigE Vision / USB3 Vision cameras
+  libusb-1.0-0-dev         # named by aravis-0.8.pc but not a dependency of libaravis-dev
+  libv4l-dev               # noctua-capture: V4L2 cameras (libv4l2)
+  aravis-tools             # arv-fake-gv-camera-0.8: the capture tests' GigE Vision cameras
+  iproute2                 # ip: the capture tests give each fake camera its own loopback address
 )
 
 missing=()

@@ -3,6 +3,7 @@ add_library(noctua_io STATIC
   disparity_codec.cpp
   image_io.cpp
   json_file.cpp
+  object_reader.cpp
   manifest.cpp
   netpbm.cpp
   point_cloud.cpp
@@ -11,4 +12,4 @@ add_library(noctua_io STATIC
   kit_ins.cpp
   png_check.cpp
   sidecar.cpp)
-target_link_libraries(noctua_io PUBLIC noctua_core ${NOCTUA_OPENCV_LIBS} PRIVATE PkgConfig::OIIO ZLIB::ZLIB)
+target_link_libraries(noctua_io PUBLIC noctua_core Eigen3::Eigen ${NOCTUA_OPENCV_LIBS} PRIVATE PkgConfig::OIIO ZLIB::ZLIB)

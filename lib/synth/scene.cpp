@@ -5,9 +5,13 @@
 
 #include "core/error.hpp"
 #include "core/option_set.hpp"
-#include "synth/schema_reader.hpp"
+#include "io/object_reader.hpp"
 
 namespace noctua::synth {
+using io::ObjectReader;
+using io::between;
+using io::non_negative;
+using io::positive;
 using nlohmann::json;
 
 const char* class_name(SurfaceClass c) {

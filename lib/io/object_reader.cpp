@@ -1,4 +1,4 @@
-#include "synth/schema_reader.hpp"
+#include "io/object_reader.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "core/error.hpp"
 #include "core/option_set.hpp"
 
-namespace noctua::synth {
+namespace noctua::io {
 using nlohmann::json;
 
 std::string Bounds::describe() const {
@@ -161,4 +161,4 @@ void ObjectReader::finish() const {
   }
 }
 
-}  // namespace noctua::synth
+}  // namespace noctua::io

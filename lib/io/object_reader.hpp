@@ -1,5 +1,5 @@
 #pragma once
-// Typed reading of a user-written JSON document (a scene) with one-line errors
+// Typed reading of a user-written JSON document (a scene, a capture rig) with one-line errors
 // "<file>: <key path> = <value>: <what>" — the same shape as every Noctua config
 // error. Each ObjectReader remembers which keys it read; finish() rejects any key
 // it did not, suggesting the nearest valid name, so a typo is never silently ignored.
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace noctua::synth {
+namespace noctua::io {
 
 // Inclusive numeric bounds; `open_lo` makes the lower bound exclusive (> lo).
 struct Bounds {
@@ -65,4 +65,4 @@ class ObjectReader {
   std::vector<std::string> asked_;
 };
 
-}  // namespace noctua::synth
+}  // namespace noctua::io
