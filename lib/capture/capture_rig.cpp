@@ -61,6 +61,7 @@ PairConfig parse_pair(ObjectReader r) {
   if (p.left == p.right) r.fail("right", p.right, "a pair needs two different cameras");
   // Tolerances beyond a frame period would pair a frame with its neighbour's partner.
   p.tolerance_ms = r.number("tolerance_ms", p.tolerance_ms, io::between(0, 1000));
+  p.clock = r.text("clock", p.clock, {"device", "host"});
   p.calibration = r.text("calibration", "");
   r.finish();
   return p;
@@ -103,7 +104,7 @@ json CaptureRig::to_json() const {
   json j = {{"version", 1}, {"cameras", json::array()}, {"pairs", json::array()}};
   for (const auto& c : cameras) j["cameras"].push_back(c.to_json());
   for (const auto& p : pairs) {
-    json pj = {{"name", p.name}, {"left", p.left}, {"right", p.right}, {"tolerance_ms", p.tolerance_ms}};
+    json pj = {{"name", p.name}, {"left", p.left}, {"right", p.right}, {"tolerance_ms", p.tolerance_ms}, {"clock", p.clock}};
     if (!p.calibration.empty()) pj["calibration"] = p.calibration;
     j["pairs"].push_back(pj);
   }

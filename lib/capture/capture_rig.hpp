@@ -43,7 +43,11 @@ struct CameraConfig {
 
 struct PairConfig {
   std::string name, left, right;  // camera names
-  double tolerance_ms = 2.0;      // |device_ns(left) - device_ns(right)| that still pairs
+  double tolerance_ms = 2.0;      // |t(left) - t(right)| that still pairs
+  // Which timestamps pair: "device" needs cameras on one clock (PTP, one host's
+  // V4L2 devices, hardware trigger with synchronised clocks); "host" pairs by
+  // arrival time, for cameras whose clocks are independent.
+  std::string clock = "device";
   std::string calibration;        // optional: a noctua-calibrate file recorded in the manifest
 };
 
