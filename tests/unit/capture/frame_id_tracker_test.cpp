@@ -1,0 +1,95 @@
+#include "capture/frame_id_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+namespace noctua::capture {
+namespace {
+
+TEST(FrameIdTracker, ConsecutiveIdsMissNothing) {
+  FrameIdTracker t;
+  for (uint64_t id = 100; id < 200; ++id) EXPECT_EQ(t.observe(id), id);
+  t.finish();
+  EXPECT_EQ(t.missed(), 0u);
+}
+
+TEST(FrameIdTracker, SixteenBitWrapSkipsZeroAndKeepsCounting) {
+  // GigE Vision 1.x: ... 65534, 65535, 1, 2 (0 is not a block id).
+  FrameIdTracker t;
+  EXPECT_EQ(t.observe(65534), 65534u);
+  EXPECT_EQ(t.observe(65535), 65535u);
+  EXPECT_EQ(t.observe(1), 65536u);
+  EXPECT_EQ(t.observe(2), 65537u);
+  t.finish();
+  EXPECT_EQ(t.missed(), 0u);
+}
+
+TEST(FrameIdTracker, GapAcrossTheWrapIsCounted) {
+  FrameIdTracker t(4);
+  t.observe(65533);
+  EXPECT_EQ(t.observe(2), 65537u);  // 65534, 65535 and 1 never came
+  for (uint64_t id = 3; id < 20; ++id) t.observe(id);
+  EXPECT_EQ(t.missed(), 3u);
+}
+
+TEST(FrameIdTracker, LateFrameIsNotMissed) {
+  // A broken frame handed out after newer ones (its trailer was lost).
+  FrameIdTracker t(64);
+  t.observe(10);
+  t.observe(12);
+  t.observe(13);
+  EXPECT_EQ(t.observe(11), 11u);
+  t.finish();
+  EXPECT_EQ(t.missed(), 0u);
+}
+
+TEST(FrameIdTracker, GapOlderThanTheWindowIsMissed) {
+  FrameIdTracker t(8);
+  t.observe(10);
+  t.observe(12);
+  for (uint64_t id = 13; id <= 19; ++id) t.observe(id);
+  EXPECT_EQ(t.missed(), 0u);  // 11 is 8 frames behind 19: it may still come
+  t.observe(20);
+  EXPECT_EQ(t.missed(), 1u);
+  EXPECT_EQ(t.observe(11), std::nullopt);  // too late: already counted, not placed again
+  EXPECT_EQ(t.missed(), 1u);
+}
+
+TEST(FrameIdTracker, FinishCountsPendingGaps) {
+  FrameIdTracker t;
+  t.observe(1);
+  t.observe(5);
+  EXPECT_EQ(t.missed(), 0u);
+  t.finish();
+  EXPECT_EQ(t.missed(), 3u);
+}
+
+TEST(FrameIdTracker, UnknownAndDuplicateIdsAreIgnored) {
+  FrameIdTracker t;
+  EXPECT_EQ(t.observe(0), std::nullopt);
+  EXPECT_EQ(t.observe(7), 7u);
+  EXPECT_EQ(t.observe(7), std::nullopt);
+  EXPECT_EQ(t.observe(0), std::nullopt);
+  EXPECT_EQ(t.observe(6), std::nullopt);  // older, but never skipped
+  EXPECT_EQ(t.observe(8), 8u);
+  t.finish();
+  EXPECT_EQ(t.missed(), 0u);
+}
+
+TEST(FrameIdTracker, WideIdsDoNotWrapAt16Bits) {
+  FrameIdTracker t;
+  EXPECT_EQ(t.observe(65535), 65535u);
+  EXPECT_EQ(t.observe(65536), 65536u);  // a 64-bit counter: no skip of 0, no wrap
+  EXPECT_EQ(t.observe(65538), 65538u);
+  t.finish();
+  EXPECT_EQ(t.missed(), 1u);
+}
+
+TEST(FrameIdTracker, HugeGapIsCountedWithoutRememberingEachId) {
+  FrameIdTracker t;
+  t.observe(1'000'000);
+  t.observe(3'000'001);
+  EXPECT_EQ(t.missed(), 2'000'000u);
+}
+
+}  // namespace
+}  // namespace noctua::capture
