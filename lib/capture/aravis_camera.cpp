@@ -492,14 +492,25 @@ class AravisCamera final : public CameraSource {
     a["pixel_format"] = format_->name;
     gint x = 0, y = 0, w = 0, h = 0;
     arv_camera_get_region(camera_, &x, &y, &w, &h, e.out());
-    if (!e) a["width"] = w, a["height"] = h, a["offset_x"] = x, a["offset_y"] = y;
+    if (!e) {
+      a["width"] = w;
+      a["height"] = h;
+      a["offset_x"] = x;
+      a["offset_y"] = y;
+    }
     if (arv_camera_is_exposure_time_available(camera_, e.out()) && !e) {
       const double v = arv_camera_get_exposure_time(camera_, e.out());
-      if (!e) exposure_us_ = v, a["exposure_us"] = v;
+      if (!e) {
+        exposure_us_ = v;
+        a["exposure_us"] = v;
+      }
     }
     if (has("Gain")) {
       const double v = arv_camera_get_float(camera_, "Gain", e.out());
-      if (!e) gain_db_ = v, a["gain_db"] = v;
+      if (!e) {
+        gain_db_ = v;
+        a["gain_db"] = v;
+      }
     } else if (has("GainRaw")) {
       const gint64 v = arv_camera_get_integer(camera_, "GainRaw", e.out());
       if (!e) a["gain_raw"] = v;
@@ -681,7 +692,10 @@ json features_of(ArvCamera* cam) {
   f["trigger_sources"] = sources;
   gint w = 0, h = 0;
   arv_camera_get_sensor_size(cam, &w, &h, e.out());
-  if (!e) f["width"] = w, f["height"] = h;
+  if (!e) {
+    f["width"] = w;
+    f["height"] = h;
+  }
   f["temperature"] = feature_available(cam, "DeviceTemperature");
   return f;
 }

@@ -81,16 +81,20 @@ bool write_file(const std::string& path, const std::string& text) {
 std::string enter_once() {
   const std::string ip = find_program("ip");
   if (ip.empty()) return "fake cameras: `ip` not found (Debian package iproute2)";
-  const int threads = thread_count();
-  if (threads > 1)
-    return "fake cameras: the process already runs " + std::to_string(threads) +
-           " threads; enter_private_network() must be called first thing";
   const uid_t uid = ::getuid();
   const gid_t gid = ::getgid();
   if (::geteuid() == 0) {
+    // Only this thread moves; threads that libraries started while loading (the
+    // sanitizer build loads log4cplus, which starts a pool) stay behind, which is
+    // harmless as long as no Aravis call has been made yet: the threads Aravis
+    // starts later are this thread's children and inherit its namespace.
     if (::unshare(CLONE_NEWNET) != 0)
       return std::string("fake cameras: unshare(CLONE_NEWNET) failed: ") + std::strerror(errno);
   } else {
+    const int threads = thread_count();
+    if (threads > 1)
+      return "fake cameras: not root and the process already runs " + std::to_string(threads) +
+             " threads, so it cannot enter a user namespace; call enter_private_network() first thing";
     if (::unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0)
       return std::string("fake cameras: unshare(CLONE_NEWUSER | CLONE_NEWNET) failed (user namespaces disabled?): ") +
              std::strerror(errno);

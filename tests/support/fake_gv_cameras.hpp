@@ -25,10 +25,12 @@ namespace noctua::test {
 
 // Moves the process into a private network namespace with `lo` up: as root
 // unshare(CLONE_NEWNET), otherwise CLONE_NEWUSER | CLONE_NEWNET with the caller
-// mapped to root inside. Call it first thing, while the process is still
-// single-threaded: the kernel refuses a user namespace to a threaded process, and
-// threads started before would stay in the old network. Returns "" on success
-// (and on every later call), else why it could not (a reason to skip with).
+// mapped to root inside. Call it first thing, before any Aravis call and while
+// the process is still single-threaded: the kernel refuses a user namespace to a
+// threaded process, and threads started before stay in the old network (as root
+// that is tolerated: threads libraries start while loading do no networking).
+// Returns "" on success (and on every later call), else why it could not (a
+// reason to skip with).
 std::string enter_private_network();
 
 struct FakeCamera {
