@@ -130,6 +130,18 @@ bool gvcp_port_bound(const std::string& address) {
 
 }  // namespace
 
+std::string fake_camera_genicam() {
+  // An in-process fake camera (no network) holds the same XML as the program.
+  ArvFakeCamera* camera = arv_fake_camera_new("XML");
+  if (!camera) throw std::runtime_error("fake cameras: arv_fake_camera_new failed");
+  size_t size = 0;
+  const char* xml = arv_fake_camera_get_genicam_xml(camera, &size);
+  std::string out = xml ? std::string(xml, size) : "";
+  g_object_unref(camera);
+  if (out.empty()) throw std::runtime_error("fake cameras: the fake camera has no GenICam XML");
+  return out;
+}
+
 std::string enter_private_network() {
   std::lock_guard<std::mutex> lock(state_mutex());
   static bool tried = false;
@@ -182,6 +194,7 @@ std::string FakeGvCameras::address(size_t i) const {
 void FakeGvCameras::start(size_t i, const std::string& binary) {
   std::vector<std::string> args = {binary, "-i", address(i), "-s", cameras_[i].serial};
   if (cameras_[i].lost_per_thousand > 0) args.insert(args.end(), {"-r", std::to_string(cameras_[i].lost_per_thousand)});
+  if (!cameras_[i].genicam.empty()) args.insert(args.end(), {"-g", cameras_[i].genicam});
   auto argv = c_args(args);
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();

@@ -36,7 +36,14 @@ std::string enter_private_network();
 struct FakeCamera {
   std::string serial;         // the device id becomes "Aravis-Fake-<serial>"
   int lost_per_thousand = 0;  // arv-fake-gv-camera -r: GVSP packets dropped per 1000
+  // arv-fake-gv-camera -g: a GenICam file in place of the built-in one; it may add
+  // register-less features (a constant DeviceTemperature) to the built-in XML
+  // (fake_camera_genicam()), but must keep every register the fake camera has.
+  std::string genicam;
 };
+
+// The fake camera's built-in GenICam XML (as arv-fake-gv-camera serves it).
+std::string fake_camera_genicam();
 
 class FakeGvCameras {
  public:

@@ -15,13 +15,20 @@
 //    trigger is served at the next multiple of 40 ms, one per tick; before its
 //    acquisition runs, an idle fake camera polls every 100 ms off that grid);
 //  - -r N drops N per 1000 GVSP packets; it does not serve packet resend requests,
-//    so resend on recovers nothing (measured below).
+//    so resend on recovers nothing (measured below);
+//  - -g FILE serves another GenICam: THERMO adds a DeviceTemperature and a Gain in dB.
 #include "capture/aravis_camera.hpp"
+
+#include "capture/gvcp_probe.hpp"
 
 #include <time.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -35,7 +42,20 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-enum Cam { kLeft, kRight, kLossy, kDoomed };
+enum Cam { kLeft, kRight, kLossy, kDoomed, kThermo };
+
+// The fake camera's GenICam plus what it lacks and real LWIR cores have: a
+// DeviceTemperature (constant 36.5 C) and a Gain in dB (a plain stored value).
+std::string thermo_genicam() {
+  std::string xml = test::fake_camera_genicam();
+  const std::string end = "</RegisterDescription>";
+  const size_t at = xml.rfind(end);
+  if (at == std::string::npos) throw std::runtime_error("fake camera GenICam: no " + end);
+  xml.insert(at,
+             "<Float Name=\"DeviceTemperature\" NameSpace=\"Standard\"><Value>36.5</Value></Float>\n"
+             "<Float Name=\"Gain\" NameSpace=\"Standard\"><Value>0</Value><Min>0</Min><Max>24</Max></Float>\n");
+  return xml;
+}
 
 class AravisCameraTest : public ::testing::Test {
  protected:
@@ -44,7 +64,9 @@ class AravisCameraTest : public ::testing::Test {
     skip_ = test::enter_private_network();
     if (!skip_.empty()) return;
     try {
-      cams_ = new test::FakeGvCameras({{"CAML"}, {"CAMR"}, {"LOSSY", 50}, {"DOOMED"}});
+      thermo_xml_ = std::filesystem::temp_directory_path() / ("noctua-fake-thermo-" + std::to_string(::getpid()) + ".xml");
+      std::ofstream(thermo_xml_) << thermo_genicam();
+      cams_ = new test::FakeGvCameras({{"CAML"}, {"CAMR"}, {"LOSSY", 50}, {"DOOMED"}, {"THERMO", 0, thermo_xml_.string()}});
       skip_ = cams_->skip_reason();
     } catch (const std::exception& e) {
       failure_ = e.what();
@@ -53,6 +75,8 @@ class AravisCameraTest : public ::testing::Test {
   static void TearDownTestSuite() {
     delete cams_;
     cams_ = nullptr;
+    std::error_code ignored;
+    if (!thermo_xml_.empty()) std::filesystem::remove(thermo_xml_, ignored);
   }
   void SetUp() override {
     if (!failure_.empty()) FAIL() << failure_;
@@ -68,9 +92,11 @@ class AravisCameraTest : public ::testing::Test {
   }
 
   static std::string skip_, failure_;
+  static std::filesystem::path thermo_xml_;
   static test::FakeGvCameras* cams_;
 };
 std::string AravisCameraTest::skip_, AravisCameraTest::failure_;
+std::filesystem::path AravisCameraTest::thermo_xml_;
 test::FakeGvCameras* AravisCameraTest::cams_ = nullptr;
 
 int64_t realtime_ns() {
@@ -280,6 +306,61 @@ TEST_F(AravisCameraTest, KilledCameraProcessGivesDeviceLostPromptly) {
   EXPECT_LT(lost_after_s, 3.0);
 }
 
+TEST_F(AravisCameraTest, TemperatureAndGainInDbComeWithEveryFrame) {
+  CameraConfig c = config(kThermo);
+  c.pixel_format = "Mono16";
+  c.width = 64;
+  c.height = 48;
+  c.gain_db = 6;
+  auto cam = open_aravis_camera(c);
+  const auto applied = cam->applied_settings();
+  EXPECT_DOUBLE_EQ(applied["gain_db"].get<double>(), 6);
+  EXPECT_EQ(applied["temperature"], true);
+  cam->start();
+  for (int i = 0; i < 3; ++i) {
+    const RawFrame f = next_frame(*cam);
+    EXPECT_EQ(f.gain_db, 6.0);
+    EXPECT_EQ(f.temperature_c, 36.5);
+    EXPECT_TRUE(has_fake_pattern(f));  // the added Gain is not the one the ramp scales by
+  }
+}
+
+TEST_F(AravisCameraTest, TransportSettingsAreAppliedAndReadBack) {
+  CameraConfig c = config(kRight);
+  c.pixel_format = "Mono8";
+  c.width = 160;
+  c.height = 120;
+  c.exposure_us = 10000;
+  c.packet_size = 1024;
+  c.packet_resend = false;
+  c.packet_timeout_ms = 30;
+  c.frame_retention_ms = 150;
+  auto cam = open_aravis_camera(c);
+  const auto applied = cam->applied_settings();
+  EXPECT_EQ(applied["packet_size"], 1024);
+  EXPECT_EQ(applied["packet_resend"], false);
+  EXPECT_DOUBLE_EQ(applied["packet_timeout_ms"].get<double>(), 30);
+  EXPECT_DOUBLE_EQ(applied["frame_retention_ms"].get<double>(), 150);
+  cam->start();
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(has_fake_pattern(next_frame(*cam)));
+  // Left out, the packet size is negotiated (Aravis keeps the current one when its
+  // test packet passes) and frames still arrive whole.
+  cam.reset();
+  c.packet_size.reset();
+  cam = open_aravis_camera(c);
+  EXPECT_GE(cam->applied_settings()["packet_size"].get<int>(), 576);
+  cam->start();
+  EXPECT_TRUE(has_fake_pattern(next_frame(*cam)));
+}
+
+TEST_F(AravisCameraTest, LivenessProbeTellsALiveCameraFromNone) {
+  EXPECT_TRUE(gvcp_device_answers(cams_->address(kLeft)));
+  const auto t0 = Clock::now();
+  EXPECT_FALSE(gvcp_device_answers("127.0.0.200"));  // nothing listens there: refused at once
+  EXPECT_LT(Clock::now() - t0, 1s);
+  EXPECT_FALSE(gvcp_device_answers("not an address"));
+}
+
 TEST_F(AravisCameraTest, MissingCameraNamesWhatWasLookedForAndFound) {
   CameraConfig c;
   c.name = "left";
@@ -335,7 +416,13 @@ TEST_F(AravisCameraTest, ListFindsTheCamerasWithTheirFeatures) {
     EXPECT_EQ(f["exposure_us"][0], 10.0);
     EXPECT_TRUE(f.contains("frame_rate_hz"));
     EXPECT_EQ(f["protocol"], "GigEVision");
+    EXPECT_EQ(f["temperature"], false);
+    EXPECT_EQ(f["gain_raw"], nlohmann::json({0, 10}));
   }
+  const auto thermo = std::find_if(cameras.begin(), cameras.end(), [&](const CameraInfo& i) { return i.serial == "THERMO"; });
+  ASSERT_NE(thermo, cameras.end());
+  EXPECT_EQ(thermo->features["temperature"], true);
+  EXPECT_EQ(thermo->features["gain_db"], nlohmann::json({0.0, 24.0}));
 }
 
 }  // namespace
