@@ -5,4 +5,4 @@
 # calibration of raw rigs.
 file(GLOB NOCTUA_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(noctua_synth STATIC ${NOCTUA_SYNTH_SOURCES})
-target_link_libraries(noctua_synth PUBLIC noctua_core noctua_calib opencv_core opencv_imgproc Eigen3::Eigen TBB::tbb)
+target_link_libraries(noctua_synth PUBLIC noctua_core noctua_io noctua_calib opencv_core opencv_imgproc Eigen3::Eigen TBB::tbb)
