@@ -1,6 +1,7 @@
 #include "app/tool.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
 
 #include "core/version.hpp"
@@ -91,11 +92,19 @@ std::optional<int> Tool::parse(int argc, char** argv) {
   std::unique_ptr<bool[]> bools(new bool[options_.specs().size()]());
   for (size_t i = 0; i < options_.specs().size(); ++i) {
     const OptionSpec& s = options_.specs()[i];
+    // The key as declared (the config name) and, for keys with '_', the GNU
+    // spelling with '-' as well: --dry_run and --dry-run are one option.
+    std::string names = "--" + s.key;
+    if (s.key.find('_') != std::string::npos) {
+      std::string dashed = s.key;
+      std::replace(dashed.begin(), dashed.end(), '_', '-');
+      names += ",--" + dashed;
+    }
     CLI::Option* o;
     if (s.type == OptionType::kBool) {
-      o = app.add_flag("--" + s.key, bools[i], options_.describe(s));
+      o = app.add_flag(names, bools[i], options_.describe(s));
     } else {
-      o = app.add_option("--" + s.key, texts[i], options_.describe(s));
+      o = app.add_option(names, texts[i], options_.describe(s));
       o->type_name(s.type == OptionType::kString ? (s.unit == "path" ? "PATH" : "TEXT")
                    : s.type == OptionType::kInt  ? "INT"
                                                  : "NUMBER");

@@ -6,7 +6,9 @@
 //
 // Shared flags: --config FILE, --set KEY=VALUE (repeatable), --print-config,
 // --version, --help, and the run options threads, progress, log-level, log-json,
-// overwrite, resume, shard (also settable from a config file).
+// overwrite, resume, shard (also settable from a config file). Every option key
+// is its flag (--max_disparity); keys with '_' also take the '-' spelling
+// (--max-disparity), while configs and --set use the key itself.
 //
 // CLI11 stays inside tool.cpp: its header-only build costs every includer
 // about 5 s of CPU (parse plus its namespace-scope validators), and nothing in

@@ -47,6 +47,8 @@ class CameraSource {
   // Stops streaming; safe to call twice and after DeviceLost.
   virtual void stop() = 0;
   virtual SourceStats stats() const = 0;
+  // True once a finite source (a replay) has delivered its last frame; cameras never are.
+  virtual bool exhausted() const { return false; }
   // Fires one software trigger (trigger = "software"); a no-op for sources without one.
   virtual void software_trigger() {}
   // Settings as applied (after the device rounded them): pixel_format, width,

@@ -68,3 +68,7 @@ noctua_add_test(detect_uav_synth_cli_test SOURCES detect_uav_synth_cli_test.cpp 
                 LABELS slow)
 add_dependencies(detect_uav_synth_cli_test noctua-detect noctua-disparity noctua-synth)
 target_compile_definitions(detect_uav_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-capture: replayed cameras (no hardware) and arv-fake-gv-camera on private loopback.
+noctua_add_test(capture_cli_test SOURCES capture_replay_cli_test.cpp LIBS cli_helpers noctua_io)
+add_dependencies(capture_cli_test noctua-capture)
+target_compile_definitions(capture_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
