@@ -1,5 +1,6 @@
 #include "io/atomic_file.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -41,20 +42,42 @@ void make_parent_dirs(const std::string& path) {
   if (ec) throw_runtime("", parent.string(), "cannot create directory: " + ec.message());
 }
 
-void write_text_atomic(const std::string& path, const std::string& text) {
+void throw_errno(const std::string& path, const std::string& what, int err) {
+  if (err == ENOSPC || err == EDQUOT)
+    throw DiskFull(format_message("", path, "", "", what + ": disk full (" + std::strerror(err) + ")"));
+  throw_runtime("", path, what + ": " + std::strerror(err));
+}
+
+void write_bytes_atomic(const std::string& path, const void* data, size_t size) {
   make_parent_dirs(path);
-  std::string tmp = temp_sibling(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw_runtime("", path, std::string("cannot write: ") + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw_runtime("", path, "write failed (disk full?)");
+  const std::string tmp = temp_sibling(path);
+  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw_errno(path, "cannot write", errno);
+  const char* p = static_cast<const char*>(data);
+  size_t left = size;
+  int err = 0;
+  while (left > 0 && err == 0) {
+    ssize_t n = ::write(fd, p, left);
+    if (n > 0) {
+      p += n;
+      left -= static_cast<size_t>(n);
+    } else if (n < 0 && errno != EINTR) {
+      err = errno;
+    } else if (n == 0) {
+      err = EIO;  // write(2) returning 0 for a non-zero count: nothing more will go
     }
   }
+  // Some file systems (NFS, quotas) report a full disk only at close.
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    ::unlink(tmp.c_str());
+    throw_errno(path, "cannot write", err);
+  }
   commit_temp(tmp, path);
+}
+
+void write_text_atomic(const std::string& path, const std::string& text) {
+  write_bytes_atomic(path, text.data(), text.size());
 }
 
 std::string read_text_file(const std::string& path) {

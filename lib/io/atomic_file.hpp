@@ -2,9 +2,24 @@
 // Atomic output: every file is written to a temporary sibling and renamed into
 // place, so a killed run leaves either the old file, the complete new one, or a
 // stray ".noctua-tmp-*" file that the next run ignores — never a truncated output.
+#include <cstddef>
 #include <string>
 
+#include "core/error.hpp"
+
 namespace noctua::io {
+
+// A write failed because the file system is full (ENOSPC, or EDQUOT: a quota is
+// as full as a disk for the writer). A runtime Error whose message says "disk
+// full"; a distinct type so that a recorder can stop cleanly instead of failing.
+class DiskFull : public Error {
+ public:
+  explicit DiskFull(const std::string& message) : Error(ExitCode::kRuntime, message) {}
+};
+
+// Throws DiskFull for ENOSPC/EDQUOT, otherwise a runtime Error:
+// "<path>: <what>: <strerror>" ("<path>: <what>: disk full (...)").
+[[noreturn]] void throw_errno(const std::string& path, const std::string& what, int err);
 
 // A temporary path in the same directory as `path` (rename is atomic only within one
 // file system) that keeps the extension, because image writers pick the format by it.
@@ -13,7 +28,12 @@ std::string temp_sibling(const std::string& path);
 // Renames tmp onto path; on failure removes tmp and throws a runtime Error.
 void commit_temp(const std::string& tmp, const std::string& path);
 
-// Writes text atomically; creates parent directories.
+// Writes `size` bytes atomically with write(2) (so the failing errno is known:
+// ENOSPC throws DiskFull); creates parent directories. On failure no file is
+// left under either name.
+void write_bytes_atomic(const std::string& path, const void* data, size_t size);
+
+// Writes text atomically (write_bytes_atomic); creates parent directories.
 void write_text_atomic(const std::string& path, const std::string& text);
 
 // Creates the parent directories of path (no-op when they exist).

@@ -1,5 +1,6 @@
 #include "io/image_io.hpp"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -129,6 +130,27 @@ void write_image(const std::string& path, const cv::Mat& image) {
     throw_runtime("", path, "cannot write image: " + why);
   }
   commit_temp(tmp, path);
+}
+
+void encode_png(const cv::Mat& image, int compression, std::vector<unsigned char>& out,
+                const std::string& name) {
+  if (image.empty()) throw_runtime("", name, "cannot write an empty image");
+  if ((image.depth() != CV_8U && image.depth() != CV_16U) || image.channels() > 4)
+    throw_runtime("", name, "PNG holds 8- or 16-bit images of 1 to 4 channels");
+  if (compression < 1 || compression > 9)
+    throw_runtime("", name, "PNG compression level " + std::to_string(compression) + " is not in [1, 9]");
+  OIIO::TypeDesc t = type_for(image.depth());
+  // The name only selects the PNG plugin; the bytes go to `out` through the proxy.
+  auto png = OIIO::ImageOutput::create("frame.png");
+  if (!png) throw_runtime("", name, "cannot write image: " + one_line(OIIO::geterror()));
+  out.clear();
+  OIIO::Filesystem::IOVecOutput proxy(out);
+  if (!png->set_ioproxy(&proxy)) throw_runtime("", name, "cannot write image: " + one_line(png->geterror()));
+  OIIO::ImageSpec spec(image.cols, image.rows, image.channels(), t);
+  spec.attribute("png:compressionLevel", compression);
+  cv::Mat contiguous = image.isContinuous() ? image : image.clone();
+  bool ok = png->open("frame.png", spec) && png->write_image(t, contiguous.data) && png->close();
+  if (!ok) throw_runtime("", name, "cannot encode PNG: " + one_line(png->geterror()));
 }
 
 }  // namespace noctua::io

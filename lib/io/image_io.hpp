@@ -5,6 +5,7 @@
 // are returned in the file's channel order (RGB, not OpenCV's BGR).
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace noctua::io {
 
@@ -31,5 +32,15 @@ cv::Mat read_gray_like_decoder(const std::string& path);
 // extension; EXR is written as full 32-bit float, zip-compressed (lossless).
 // An unsupported depth for the format (e.g. float into PNG) throws.
 void write_image(const std::string& path, const cv::Mat& image);
+
+// PNG (lossless) in memory: 8- or 16-bit, 1..4 channels in the given channel
+// order, values untouched (a 14-bit frame in CV_16U stays as it is).
+// `compression` is the zlib level 1..9: 1 is several times faster than libpng's
+// usual 6 for camera frames and lossless all the same. `out` is cleared and
+// refilled; its capacity is kept, so a caller reusing one buffer frame after frame
+// does not fault in fresh pages. Throws a runtime Error naming `name` (the file
+// the bytes are meant for) on an unsupported image.
+void encode_png(const cv::Mat& image, int compression, std::vector<unsigned char>& out,
+                const std::string& name);
 
 }  // namespace noctua::io

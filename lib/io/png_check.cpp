@@ -36,4 +36,17 @@ void check_png_structure(const std::string& path) {
   }
 }
 
+bool png_ends_with_iend(const std::string& path) {
+  // Length 0, type "IEND", and the CRC of "IEND".
+  static const unsigned char kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return false;
+  const std::streamoff size = in.tellg();
+  if (size < 8 + 12) return false;
+  unsigned char tail[12];
+  in.seekg(size - 12);
+  if (!in.read(reinterpret_cast<char*>(tail), 12)) return false;
+  return std::memcmp(tail, kIend, 12) == 0;
+}
+
 }  // namespace noctua::io

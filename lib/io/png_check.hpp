@@ -11,4 +11,9 @@ namespace noctua::io {
 // not match, or the file ends before IEND.
 void check_png_structure(const std::string& path);
 
+// Cheap truncation test that reads only the last 12 bytes: true when the file
+// ends with the IEND chunk every whole PNG ends with. For checking many files
+// (a sequence being resumed) where check_png_structure would read them all.
+bool png_ends_with_iend(const std::string& path);
+
 }  // namespace noctua::io
