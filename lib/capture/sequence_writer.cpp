@@ -61,7 +61,9 @@ json ResumeReport::to_json() const {
 
 json frame_sidecar(const RawFrame& frame, const std::string& role, const std::string& pair) {
   const bool sixteen = frame.image.depth() == CV_16U;
-  json s = {{"camera", frame.camera},
+  // "camera" is the camera-model block in every Noctua sidecar (downstream tools
+  // read it as one), so the rig camera's name goes under "camera_name".
+  json s = {{"camera_name", frame.camera},
             {"role", role},
             {"pair", pair},
             {"frame_id", frame.frame_id},
@@ -167,10 +169,12 @@ SequenceWriter::~SequenceWriter() {
 void SequenceWriter::open_new(WriterMode mode) {
   const fs::path d(dir_);
   if (mode == WriterMode::kOverwrite) {
+    auto check = [&](const fs::path& p, const std::error_code& ec) {
+      if (ec) throw_runtime("", p.string(), "cannot remove the previous sequence: " + ec.message());
+    };
     std::error_code ec;
-    for (const std::string& p : {manifest_path_, journal_path_, reserve_path_}) fs::remove(p, ec);
-    for (const char* role : kRoles) fs::remove_all(d / "raw" / role, ec);
-    if (ec) throw_runtime("", dir_, "cannot remove the previous sequence: " + ec.message());
+    for (const std::string& p : {manifest_path_, journal_path_, reserve_path_}) fs::remove(p, ec), check(p, ec);
+    for (const char* role : kRoles) fs::remove_all(d / "raw" / role, ec), check(d / "raw" / role, ec);
     if (fs::is_directory(d)) io::remove_stale_temps(dir_);
     return;
   }

@@ -126,7 +126,8 @@ TEST(SequenceWriter, EightSixteenBitAndRgbRoundTripWithSidecars) {
     EXPECT_TRUE(same_pixels(io::read_image(dir + "/raw/right/" + id + ".png"), pairs[i]->right.image)) << id;
   }
   const json s16 = *io::read_sidecar(dir + "/raw/left/000001.png");
-  EXPECT_EQ(s16["camera"], "cam_l");
+  EXPECT_EQ(s16["camera_name"], "cam_l");
+  EXPECT_FALSE(s16.contains("camera"));  // the camera-model block's key: a raw frame has none
   EXPECT_EQ(s16["pair"], "main");
   EXPECT_EQ(s16["role"], "left");
   EXPECT_EQ(s16["frame_id"], 3);

@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -80,6 +82,36 @@ TEST(AtomicFile, MakeParentDirsFailsOnAFileInTheWay) {
   test::write_bytes(dir.file("blocker"), "x");
   EXPECT_THROW(make_parent_dirs(dir.file("blocker/sub/out.png")), Error);
   EXPECT_NO_THROW(make_parent_dirs("relative_name_only.png"));
+}
+
+TEST(AtomicFile, WriteBytesIsWholeAndAFullDiskIsItsOwnError) {
+  TempDir dir;
+  const std::string path = dir.file("d/bytes.bin");
+  const std::string data(70000, 'z');
+  write_bytes_atomic(path, data.data(), data.size());
+  EXPECT_EQ(read_text_file(path), data);
+  EXPECT_FALSE(test::has_temp_files(dir.path()));
+  // The errno decides the type: a recorder stops on DiskFull, fails on the rest.
+  try {
+    throw_errno("/data/f.png", "cannot write", ENOSPC);
+  } catch (const DiskFull& e) {
+    EXPECT_CONTAINS(std::string(e.what()), "/data/f.png: cannot write: disk full");
+    EXPECT_EQ(e.code(), ExitCode::kRuntime);
+  }
+  EXPECT_THROW(throw_errno("/data/f.png", "cannot write", EDQUOT), DiskFull);
+  bool plain = false;
+  try {
+    throw_errno("/data/f.png", "cannot write", EIO);
+  } catch (const DiskFull&) {
+  } catch (const Error& e) {
+    plain = true;
+    EXPECT_CONTAINS(std::string(e.what()), "/data/f.png");
+  }
+  EXPECT_TRUE(plain);
+  // A directory in the way of the parent: an Error naming it, nothing written.
+  test::write_bytes(dir.file("blocker"), "x");
+  EXPECT_CONTAINS(error_message([&] { write_bytes_atomic(dir.file("blocker/f.bin"), "a", 1); }, ExitCode::kRuntime),
+                  "blocker");
 }
 
 }  // namespace

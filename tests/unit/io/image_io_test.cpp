@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "io/atomic_file.hpp"
+#include "io/png_check.hpp"
 #include "io_test_util.hpp"
 #include "temp_dir.hpp"
 
@@ -274,6 +276,54 @@ TEST(ImageIo, NonContinuousViewsAreWritten) {
   const std::string path = dir.file("roi.png");
   write_image(path, roi);
   EXPECT_TRUE(same_pixels(read_image(path), roi.clone()));
+}
+
+TEST(ImageIo, EncodePngIsLosslessAtEveryLevelAndTheLevelIsApplied) {
+  // A smooth 14-bit ramp with noise: compressible, so the zlib level shows in the size.
+  cv::Mat img(96, 128, CV_16UC1);
+  cv::RNG rng(7);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) img.at<uint16_t>(y, x) = uint16_t(x * 100 + y * 20 + rng.uniform(0, 8));
+  img.at<uint16_t>(0, 0) = 16383;
+  TempDir dir;
+  std::vector<unsigned char> buf;
+  size_t sizes[2] = {0, 0};
+  const int levels[2] = {1, 9};
+  for (int i = 0; i < 2; ++i) {
+    encode_png(img, levels[i], buf, "frame.png");
+    sizes[i] = buf.size();
+    const std::string path = dir.file("l" + std::to_string(levels[i]) + ".png");
+    write_bytes_atomic(path, buf.data(), buf.size());
+    EXPECT_TRUE(same_pixels(read_image(path), img)) << "level " << levels[i];
+    EXPECT_TRUE(png_ends_with_iend(path));
+  }
+  EXPECT_LT(sizes[1], sizes[0]);  // level 9 packs tighter than level 1: the level reached zlib
+  // The buffer is refilled, not appended to, and keeps its capacity.
+  const size_t capacity = buf.capacity();
+  encode_png(img(cv::Rect(0, 0, 16, 16)), 1, buf, "small.png");
+  EXPECT_LT(buf.size(), sizes[0]);
+  EXPECT_EQ(buf.capacity(), capacity);
+  const std::string small = dir.file("small.png");
+  write_bytes_atomic(small, buf.data(), buf.size());
+  EXPECT_TRUE(same_pixels(read_image(small), img(cv::Rect(0, 0, 16, 16)).clone()));
+}
+
+TEST(ImageIo, EncodePngRefusesWhatPngCannotHold) {
+  std::vector<unsigned char> buf;
+  EXPECT_CONTAINS(error_message([&] { encode_png(cv::Mat(4, 4, CV_32FC1), 1, buf, "x/f.png"); }, ExitCode::kRuntime),
+                  "x/f.png");
+  EXPECT_CONTAINS(error_message([&] { encode_png(cv::Mat(4, 4, CV_8UC1), 0, buf, "f.png"); }, ExitCode::kRuntime),
+                  "compression level 0");
+}
+
+TEST(ImageIo, PngEndsWithIendSeesTruncation) {
+  TempDir dir;
+  const std::string path = dir.file("a.png");
+  write_image(path, cv::Mat(8, 8, CV_8UC1, cv::Scalar(3)));
+  EXPECT_TRUE(png_ends_with_iend(path));
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - 1);
+  EXPECT_FALSE(png_ends_with_iend(path));
+  EXPECT_FALSE(png_ends_with_iend(dir.file("missing.png")));
 }
 
 }  // namespace
