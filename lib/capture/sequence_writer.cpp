@@ -470,8 +470,12 @@ void SequenceWriter::close(const json& capture_summary) {
       write_manifest_locked(&capture_summary);
     }
   }
-  ::close(journal_fd_);
-  journal_fd_ = -1;
+  {
+    // A write() racing close() (against the contract) is refused under this lock.
+    std::lock_guard<std::mutex> lock(journal_mu_);
+    ::close(journal_fd_);
+    journal_fd_ = -1;
+  }
   std::lock_guard<std::mutex> lock(manifest_mu_);
   remove_quietly(reserve_path_);
   reserve_size_ = 0;

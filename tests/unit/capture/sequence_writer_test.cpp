@@ -1,6 +1,7 @@
 #include "capture/sequence_writer.hpp"
 
 #include <sched.h>
+#include <signal.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -72,6 +73,14 @@ std::vector<std::string> journal_ids(const std::string& dir) {
   std::vector<std::string> ids;
   for (std::string line; std::getline(in, line);) ids.push_back(json::parse(line).at("id").get<std::string>());
   return ids;
+}
+
+// Lines of the journal so far, whole or not (polled while another process writes it).
+size_t journal_ids_count(const std::string& dir) {
+  std::ifstream in(dir + "/frames.jsonl");
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) ++n;
+  return n;
 }
 
 // Every frame the manifest lists has both PNGs whole and both sidecars; ids sorted.
@@ -232,6 +241,43 @@ TEST(SequenceWriter, ResumeDropsWhatACrashBrokeAndContinuesNumbering) {
   EXPECT_EQ(ids, (std::vector<std::string>{"000000", "000001", "000002", "000004", "000006", "000007"}));
   EXPECT_TRUE(manifest_matches_disk(dir));
   EXPECT_EQ(io::read_json_file(dir + "/manifest.json")["capture"]["resumed"]["dropped"], 1);
+}
+
+TEST(SequenceWriter, KilledMidRunThenResumedListsExactlyTheWholeFramesOnDisk) {
+  TempDir tmp;
+  const std::string dir = tmp.file("main");
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0) << std::strerror(errno);
+  if (pid == 0) {  // the recorder, killed with SIGKILL at some point of its loop
+    try {
+      WriterOptions o = fast_options();
+      o.manifest_interval_s = 0.01;
+      SequenceWriter w(dir, "main", kRig, kProvenance, o, WriterMode::kNew);
+      for (int i = 0; i < 100000; ++i) w.write(w.next_id(), make_pair(int64_t(i) * 1000, unsigned(i)));
+    } catch (...) {
+    }
+    ::_exit(1);
+  }
+  // Kill it once some frames are journaled: wherever it is in a frame.
+  for (int spin = 0; spin < 4000 && journal_ids_count(dir) < 20; ++spin) ::usleep(1000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the recorder ended before it was killed";
+  EXPECT_TRUE(manifest_matches_disk(dir));  // the manifest of the killed run, as it was left
+
+  SequenceWriter w(dir, "main", kRig, kProvenance, fast_options(), WriterMode::kResume);
+  EXPECT_GE(w.frames(), 20u) << w.resume_report().to_json().dump();
+  EXPECT_TRUE(manifest_matches_disk(dir));
+  size_t pngs = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    EXPECT_EQ(e.path().filename().string().find(".noctua-tmp-"), std::string::npos) << e.path();
+    pngs += e.path().extension() == ".png";
+  }
+  EXPECT_EQ(pngs, 2 * w.frames());  // nothing on disk that the sequence does not list
+  EXPECT_EQ(journal_ids(dir).size(), w.frames());
+  const std::string next = w.next_id();
+  EXPECT_EQ(std::stoull(next), std::stoull(journal_ids(dir).back()) + 1);
 }
 
 TEST(SequenceWriter, NewRefusesAnExistingSequenceOverwriteClearsItResumeChecksTheRig) {
