@@ -53,4 +53,8 @@ pkg_check_modules(ARAVIS QUIET IMPORTED_TARGET aravis-0.8)
 noctua_require(ARAVIS_FOUND "Aravis 0.8 (GigE Vision / USB3 Vision cameras)" libaravis-dev)
 pkg_check_modules(LIBV4L2 QUIET IMPORTED_TARGET libv4l2)
 noctua_require(LIBV4L2_FOUND "libv4l2 (V4L2 cameras)" libv4l-dev)
+# libjpeg(-turbo) decodes V4L2 motion JPEG: unlike cv::imdecode it reports a
+# truncated or corrupt frame (a warning) instead of returning a grey-filled image.
+find_package(JPEG QUIET)
+noctua_require(JPEG_FOUND "libjpeg (V4L2 MJPG frames)" libjpeg-dev)
 find_package(Threads REQUIRED)

@@ -22,6 +22,7 @@ PACKAGES=(
   libaravis-dev            # noctua-capture: GigE Vision / USB3 Vision cameras
   libusb-1.0-0-dev         # named by aravis-0.8.pc but not a dependency of libaravis-dev
   libv4l-dev               # noctua-capture: V4L2 cameras (libv4l2)
+  libjpeg-dev              # noctua-capture: V4L2 motion JPEG frames
   aravis-tools             # arv-fake-gv-camera-0.8: the capture tests' GigE Vision cameras
   iproute2                 # ip: the capture tests give each fake camera its own loopback address
 )
