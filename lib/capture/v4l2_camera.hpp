@@ -26,7 +26,8 @@
 // modern driver: cameras on one host then share a clock and pair by device
 // time); a driver with unknown timestamps gets CLOCK_MONOTONIC at dequeue.
 // Buffers flagged V4L2_BUF_FLAG_ERROR, short buffers and undecodable JPEGs count
-// as `incomplete` and are not returned. exposure_us is reported per frame when
+// as `incomplete` and are not returned. (In a format libv4l2 emulates, frames
+// its converter rejects are requeued inside libv4l2 and show as `missed`.) exposure_us is reported per frame when
 // exposure is manual (the value read back at start); gain_db never.
 // ENODEV / EIO from VIDIOC_DQBUF or POLLERR from poll() throw DeviceLost.
 #include <memory>
