@@ -47,14 +47,17 @@ std::string number_text(double v) {
   return s.str();
 }
 
-
 // V4L2_CID_EXPOSURE_AUTO's menu (enum v4l2_exposure_auto_type).
 std::string exposure_mode(int32_t v) {
   switch (v) {
-    case V4L2_EXPOSURE_AUTO: return "auto";
-    case V4L2_EXPOSURE_MANUAL: return "manual";
-    case V4L2_EXPOSURE_SHUTTER_PRIORITY: return "shutter_priority";
-    case V4L2_EXPOSURE_APERTURE_PRIORITY: return "aperture_priority";
+    case V4L2_EXPOSURE_AUTO:
+      return "auto";
+    case V4L2_EXPOSURE_MANUAL:
+      return "manual";
+    case V4L2_EXPOSURE_SHUTTER_PRIORITY:
+      return "shutter_priority";
+    case V4L2_EXPOSURE_APERTURE_PRIORITY:
+      return "aperture_priority";
   }
   return std::to_string(v);
 }
@@ -65,7 +68,9 @@ int64_t now_ns(clockid_t clock) {
   return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
 }
 
-std::string text32(const uint8_t* s, size_t n) { return std::string(reinterpret_cast<const char*>(s), strnlen(reinterpret_cast<const char*>(s), n)); }
+std::string text32(const uint8_t* s, size_t n) {
+  return std::string(reinterpret_cast<const char*>(s), strnlen(reinterpret_cast<const char*>(s), n));
+}
 
 // An open device node; closes on destruction.
 class DeviceFd {
@@ -165,7 +170,7 @@ std::vector<V4l2IntervalRange> enumerate_intervals(int fd, uint32_t fourcc, uint
       out.push_back(V4l2IntervalRange::discrete(frac(e.discrete)));
     } else {
       out.push_back({e.type == V4L2_FRMIVAL_TYPE_STEPWISE ? V4l2IntervalRange::Kind::kStepwise
-                                                           : V4l2IntervalRange::Kind::kContinuous,
+                                                          : V4l2IntervalRange::Kind::kContinuous,
                      frac(e.stepwise.min), frac(e.stepwise.max), frac(e.stepwise.step)});
       break;  // a stepwise or continuous answer is the only one
     }
@@ -194,9 +199,14 @@ std::vector<V4l2FormatOffer> enumerate_offers(int fd) {
         so.size = V4l2SizeRange::discrete(s.discrete.width, s.discrete.height);
       } else {
         const auto& w = s.stepwise;
-        so.size = {s.type == V4L2_FRMSIZE_TYPE_STEPWISE ? V4l2SizeRange::Kind::kStepwise
-                                                         : V4l2SizeRange::Kind::kContinuous,
-                   w.min_width, w.max_width, w.step_width, w.min_height, w.max_height, w.step_height};
+        so.size = {
+            s.type == V4L2_FRMSIZE_TYPE_STEPWISE ? V4l2SizeRange::Kind::kStepwise : V4l2SizeRange::Kind::kContinuous,
+            w.min_width,
+            w.max_width,
+            w.step_width,
+            w.min_height,
+            w.max_height,
+            w.step_height};
       }
       so.intervals = enumerate_intervals(fd, d.pixelformat, so.size.max_width, so.size.max_height);
       o.sizes.push_back(so);
@@ -248,8 +258,10 @@ json offers_json(const std::vector<V4l2FormatOffer>& offers) {
     for (const auto& s : o.sizes) {
       json rates = json::array();
       for (const auto& r : s.intervals) {
-        if (r.kind == V4l2IntervalRange::Kind::kDiscrete) rates.push_back(rate_hz(r.min));
-        else rates.push_back(json::array({rate_hz(r.max), rate_hz(r.min)}));  // [slowest, fastest]
+        if (r.kind == V4l2IntervalRange::Kind::kDiscrete)
+          rates.push_back(rate_hz(r.min));
+        else
+          rates.push_back(json::array({rate_hz(r.max), rate_hz(r.min)}));  // [slowest, fastest]
       }
       sizes.push_back({{"size", s.size.describe()}, {"frame_rate_hz", rates}});
     }
@@ -283,9 +295,7 @@ class ImagePool {
 class V4l2Camera final : public CameraSource {
  public:
   explicit V4l2Camera(const CameraConfig& config);
-  ~V4l2Camera() override {
-    stop();
-  }
+  ~V4l2Camera() override { stop(); }
   std::string describe() const override { return "v4l2:" + caps_.card + " (" + config_.id + ")"; }
   void start() override;
   std::optional<RawFrame> next(std::chrono::milliseconds timeout) override;
@@ -352,14 +362,16 @@ void V4l2Camera::set_format(const V4l2Choice& choice) {
   if (p.pixelformat != choice.fourcc)
     runtime("the driver set " + fourcc_display(p.pixelformat) + " instead of " + fourcc_display(choice.fourcc));
   // Interlaced fields would interleave two instants in one image.
-  if (p.field != V4L2_FIELD_NONE) runtime("the driver delivers interlaced fields (field " + std::to_string(p.field) + ")");
+  if (p.field != V4L2_FIELD_NONE)
+    runtime("the driver delivers interlaced fields (field " + std::to_string(p.field) + ")");
   layout_ = {p.pixelformat, p.width, p.height, p.bytesperline};
   emulated_ = choice.emulated;
 
   if (!choice.interval) return;
   v4l2_streamparm parm{};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  const bool settable = xioctl(fd_.get(), VIDIOC_G_PARM, &parm) == 0 && (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME);
+  const bool settable =
+      xioctl(fd_.get(), VIDIOC_G_PARM, &parm) == 0 && (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME);
   if (!settable) {
     if (config_.frame_rate_hz)
       usage("frame_rate_hz", number_text(*config_.frame_rate_hz),
@@ -448,7 +460,8 @@ std::optional<RawFrame> V4l2Camera::next(std::chrono::milliseconds timeout) {
   if (!streaming_) runtime("next() before start()");
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     pollfd p{fd_.get(), POLLIN, 0};
     const int r = poll(&p, 1, int(std::max<int64_t>(0, left.count())));
     if (r < 0) {
@@ -464,13 +477,15 @@ std::optional<RawFrame> V4l2Camera::next(std::chrono::milliseconds timeout) {
     b.memory = V4L2_MEMORY_MMAP;
     if (xioctl(fd_.get(), VIDIOC_DQBUF, &b) < 0) {
       if (errno == EAGAIN) continue;  // woken, but libv4l2 had no complete frame yet
-      if (errno == ENODEV || errno == EIO) throw DeviceLost(describe() + ": device lost (VIDIOC_DQBUF: " + errno_text(errno) + ")");
+      if (errno == ENODEV || errno == EIO)
+        throw DeviceLost(describe() + ": device lost (VIDIOC_DQBUF: " + errno_text(errno) + ")");
       runtime("VIDIOC_DQBUF: " + errno_text(errno));
     }
     RawFrame f;
     f.host_ns = now_ns(CLOCK_REALTIME);
-    f.device_ns = timestamps_ == kDevice ? int64_t(b.timestamp.tv_sec) * 1000000000 + int64_t(b.timestamp.tv_usec) * 1000
-                             : now_ns(CLOCK_MONOTONIC);
+    f.device_ns = timestamps_ == kDevice
+                      ? int64_t(b.timestamp.tv_sec) * 1000000000 + int64_t(b.timestamp.tv_usec) * 1000
+                      : now_ns(CLOCK_MONOTONIC);
     // The 32-bit sequence extended to 64 bits; a driver that does not count
     // (the sequence stays put) gets consecutive ids and no misses.
     uint64_t missed = 0;
@@ -484,18 +499,21 @@ std::optional<RawFrame> V4l2Camera::next(std::chrono::milliseconds timeout) {
     last_sequence_ = f.frame_id;
 
     cv::Mat& image = pool_.acquire();
-    const bool complete = b.index < buffers_.size() && !(b.flags & V4L2_BUF_FLAG_ERROR) &&
-                          convert_v4l2_frame(static_cast<const uint8_t*>(buffers_[b.index].start), b.bytesused,
-                                             layout_, image);
+    const bool complete =
+        b.index < buffers_.size() && !(b.flags & V4L2_BUF_FLAG_ERROR) &&
+        convert_v4l2_frame(static_cast<const uint8_t*>(buffers_[b.index].start), b.bytesused, layout_, image);
     if (xioctl(fd_.get(), VIDIOC_QBUF, &b) < 0) {
-      if (errno == ENODEV || errno == EIO) throw DeviceLost(describe() + ": device lost (VIDIOC_QBUF: " + errno_text(errno) + ")");
+      if (errno == ENODEV || errno == EIO)
+        throw DeviceLost(describe() + ": device lost (VIDIOC_QBUF: " + errno_text(errno) + ")");
       runtime("VIDIOC_QBUF: " + errno_text(errno));
     }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stats_.missed += missed;
-      if (complete) ++stats_.delivered;
-      else ++stats_.incomplete;
+      if (complete)
+        ++stats_.delivered;
+      else
+        ++stats_.incomplete;
     }
     if (!complete) continue;
     f.camera = config_.name;
@@ -508,7 +526,7 @@ std::optional<RawFrame> V4l2Camera::next(std::chrono::milliseconds timeout) {
 }
 
 json V4l2Camera::applied_settings() const {
-  json j = {{"backend", "v4l2"}, {"id", config_.id}, {"card", caps_.card}, {"driver", caps_.driver},
+  json j = {{"backend", "v4l2"},     {"id", config_.id},      {"card", caps_.card},   {"driver", caps_.driver},
             {"bus_info", caps_.bus}, {"trigger", "free-run"}, {"emulated", emulated_}};
   const int fd = fd_.get();
   v4l2_format f{};
@@ -521,8 +539,7 @@ json V4l2Camera::applied_settings() const {
   }
   const V4l2Current current = read_current(fd);
   if (current.interval) j["frame_rate_hz"] = rate_hz(*current.interval);
-  if (const auto mode = get_control(fd, V4L2_CID_EXPOSURE_AUTO))
-    j["exposure_auto"] = exposure_mode(*mode);
+  if (const auto mode = get_control(fd, V4L2_CID_EXPOSURE_AUTO)) j["exposure_auto"] = exposure_mode(*mode);
   if (const auto units = get_control(fd, V4L2_CID_EXPOSURE_ABSOLUTE)) j["exposure_us"] = *units * 100.0;
   if (const auto gain = get_control(fd, V4L2_CID_GAIN)) j["gain_raw"] = *gain;
   if (timestamps_ != kUnknown)

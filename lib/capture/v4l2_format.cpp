@@ -3,8 +3,8 @@
 #include <jpeglib.h>
 
 #include <algorithm>
-#include <csetjmp>
 #include <cmath>
+#include <csetjmp>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -25,9 +25,9 @@ struct FormatSpec {
 // Preference order for pixel_format = "": lossless mono at the highest depth,
 // raw colour (whose luma or RGB is lossless too), compressed last.
 const FormatSpec kFormats[] = {
-    {"Y16", CV_16UC1, 16, 2},  {"Y12", CV_16UC1, 12, 2}, {"Y10", CV_16UC1, 10, 2},
-    {"GREY", CV_8UC1, 8, 1},   {"YUYV", CV_8UC1, 8, 2},  {"UYVY", CV_8UC1, 8, 2},
-    {"RGB3", CV_8UC3, 8, 3},   {"BGR3", CV_8UC3, 8, 3},  {"MJPG", CV_8UC1, 8, 0},
+    {"Y16", CV_16UC1, 16, 2}, {"Y12", CV_16UC1, 12, 2}, {"Y10", CV_16UC1, 10, 2},
+    {"GREY", CV_8UC1, 8, 1},  {"YUYV", CV_8UC1, 8, 2},  {"UYVY", CV_8UC1, 8, 2},
+    {"RGB3", CV_8UC3, 8, 3},  {"BGR3", CV_8UC3, 8, 3},  {"MJPG", CV_8UC1, 8, 0},
 };
 
 const FormatSpec* find_spec(uint32_t fourcc) {
@@ -171,9 +171,9 @@ bool interval_in(const std::vector<V4l2IntervalRange>& ranges, const V4l2Fractio
     } else if (!fraction_less(f, r.min) && !fraction_less(r.max, f)) {
       if (r.kind == V4l2IntervalRange::Kind::kContinuous || r.step.numerator == 0) return true;
       // (f - min) / step is a whole number: cross-multiplied in 128 bits.
-      const unsigned __int128 num = (unsigned __int128)(uint64_t(f.numerator) * r.min.denominator -
-                                                        uint64_t(r.min.numerator) * f.denominator) *
-                                    r.step.denominator;
+      const unsigned __int128 num =
+          (unsigned __int128)(uint64_t(f.numerator) * r.min.denominator - uint64_t(r.min.numerator) * f.denominator) *
+          r.step.denominator;
       const unsigned __int128 den = (unsigned __int128)(uint64_t(f.denominator) * r.min.denominator) * r.step.numerator;
       if (num % den == 0) return true;
     }
@@ -185,8 +185,10 @@ std::string rates_text(const std::vector<V4l2IntervalRange>& ranges) {
   std::string s;
   for (const auto& r : ranges) {
     if (!s.empty()) s += ", ";
-    if (r.kind == V4l2IntervalRange::Kind::kDiscrete) s += fps_text(rate_of(r.min));
-    else s += fps_text(rate_of(r.max)) + "-" + fps_text(rate_of(r.min));
+    if (r.kind == V4l2IntervalRange::Kind::kDiscrete)
+      s += fps_text(rate_of(r.min));
+    else
+      s += fps_text(rate_of(r.max)) + "-" + fps_text(rate_of(r.min));
   }
   return s.empty() ? s : " @ " + s + " fps";
 }
@@ -245,10 +247,12 @@ bool decode_jpeg_grey(const uint8_t* data, size_t n, int w, int h, cv::Mat& out)
 std::string V4l2SizeRange::describe() const {
   auto wh = [](uint32_t w, uint32_t h) { return std::to_string(w) + "x" + std::to_string(h); };
   switch (kind) {
-    case Kind::kDiscrete: return wh(min_width, min_height);
+    case Kind::kDiscrete:
+      return wh(min_width, min_height);
     case Kind::kStepwise:
       return wh(min_width, min_height) + "-" + wh(max_width, max_height) + "/" + wh(step_width, step_height);
-    case Kind::kContinuous: return wh(min_width, min_height) + "-" + wh(max_width, max_height);
+    case Kind::kContinuous:
+      return wh(min_width, min_height) + "-" + wh(max_width, max_height);
   }
   return "";
 }
@@ -323,8 +327,8 @@ V4l2Choice negotiate_v4l2_format(const std::vector<V4l2FormatOffer>& offers, con
     for (const auto& o : offers) {
       if (!is_supported_v4l2_format(o.fourcc)) continue;
       // Native before emulated: libv4l2's conversions cost CPU and may be lossy.
-      if (!offer || std::make_pair(o.emulated, preference(o.fourcc)) <
-                        std::make_pair(offer->emulated, preference(offer->fourcc)))
+      if (!offer ||
+          std::make_pair(o.emulated, preference(o.fourcc)) < std::make_pair(offer->emulated, preference(offer->fourcc)))
         offer = &o;
     }
     if (!offer)
@@ -383,8 +387,9 @@ bool convert_v4l2_frame(const uint8_t* data, size_t bytes_used, const V4l2Layout
   const size_t row = size_t(w) * s.bytes_per_pixel;
   const size_t stride = layout.bytes_per_line ? layout.bytes_per_line : row;
   if (stride < row)
-    throw_runtime("v4l2", "", "bytesperline " + std::to_string(stride) + " < " + std::to_string(row) +
-                                  " bytes of a " + fourcc_display(layout.fourcc) + " row");
+    throw_runtime("v4l2", "",
+                  "bytesperline " + std::to_string(stride) + " < " + std::to_string(row) + " bytes of a " +
+                      fourcc_display(layout.fourcc) + " row");
   if (bytes_used < v4l2_min_bytes(layout)) return false;
   out.create(h, w, s.type);
   const std::string name = s.name;

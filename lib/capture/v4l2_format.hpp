@@ -70,8 +70,8 @@ struct V4l2SizeOffer {
 
 struct V4l2FormatOffer {
   uint32_t fourcc = 0;
-  std::string description;  // VIDIOC_ENUM_FMT's, for listings
-  bool emulated = false;    // converted by libv4l2 in software (V4L2_FMT_FLAG_EMULATED)
+  std::string description;           // VIDIOC_ENUM_FMT's, for listings
+  bool emulated = false;             // converted by libv4l2 in software (V4L2_FMT_FLAG_EMULATED)
   std::vector<V4l2SizeOffer> sizes;  // empty: the driver does not enumerate them
 };
 

@@ -33,7 +33,7 @@ constexpr uint32_t kPadding = 8;  // bytes after each row
 struct Event {
   uint32_t sequence = 0;
   int64_t timestamp_us = 0;
-  uint32_t flags = 0;       // V4L2_BUF_FLAG_ERROR ...
+  uint32_t flags = 0;         // V4L2_BUF_FLAG_ERROR ...
   bool short_buffer = false;  // bytesused one row short
   bool enodev = false;
 };
@@ -334,8 +334,12 @@ TEST_F(FakeV4l2, StreamsFramesAndCountsGapsAndBrokenBuffers) {
   c.pixel_format = "YUYV";
   c.width = 32;
   c.height = 24;
-  frames({{0, 1000000}, {1, 1033333}, {3, 1100000}, {4, 1133333, V4L2_BUF_FLAG_ERROR},
-          {5, 1166666, 0, true}, {6, 1200000}});
+  frames({{0, 1000000},
+          {1, 1033333},
+          {3, 1100000},
+          {4, 1133333, V4L2_BUF_FLAG_ERROR},
+          {5, 1166666, 0, true},
+          {6, 1200000}});
   auto camera = open_v4l2_camera(c);
   camera->start();
   EXPECT_EQ(device_.mapped, 4);
@@ -387,7 +391,7 @@ TEST_F(FakeV4l2, FrameImagesAreReusedOnceReleased) {
   const uint8_t* first_data = first->image.data;
   std::optional<RawFrame> second = camera->next(std::chrono::milliseconds(100));
   ASSERT_TRUE(second.has_value());
-  EXPECT_NE(second->image.data, first_data);  // the first is still held
+  EXPECT_NE(second->image.data, first_data);                 // the first is still held
   EXPECT_EQ(first->image.at<uint8_t>(0, 1), luma(0, 1, 0));  // and not overwritten
   first.reset();
   std::optional<RawFrame> third = camera->next(std::chrono::milliseconds(100));

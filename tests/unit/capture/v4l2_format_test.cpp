@@ -154,8 +154,7 @@ TEST(V4l2Negotiate, StepwiseAndContinuousIntervals) {
                          {{V4l2IntervalRange::Kind::kStepwise, {1, 120}, {1, 1}, {1, 120}}}};
   const std::vector<V4l2FormatOffer> offers = {offer(V4L2_PIX_FMT_GREY, {stepwise})};
   // 50 Hz lies between 2/120 (60 Hz) and 3/120 (40 Hz), 10 Hz from each: the faster.
-  expect_choice(negotiate_v4l2_format(offers, {}, request("GREY", 640, 480, 50)), V4L2_PIX_FMT_GREY, 640, 480,
-                {1, 60});
+  expect_choice(negotiate_v4l2_format(offers, {}, request("GREY", 640, 480, 50)), V4L2_PIX_FMT_GREY, 640, 480, {1, 60});
   // 7 Hz: 17/120 (7.06 Hz) beats 18/120 (6.67 Hz).
   expect_choice(negotiate_v4l2_format(offers, {}, request("GREY", 640, 480, 7)), V4L2_PIX_FMT_GREY, 640, 480,
                 {17, 120});
@@ -170,8 +169,7 @@ TEST(V4l2Negotiate, StepwiseAndContinuousIntervals) {
   const std::vector<V4l2FormatOffer> cont = {offer(V4L2_PIX_FMT_GREY, {continuous})};
   expect_choice(negotiate_v4l2_format(cont, {}, request("GREY", 640, 480, 29.97)), V4L2_PIX_FMT_GREY, 640, 480,
                 {100, 2997});
-  expect_choice(negotiate_v4l2_format(cont, {}, request("GREY", 640, 480, 500)), V4L2_PIX_FMT_GREY, 640, 480,
-                {1, 100});
+  expect_choice(negotiate_v4l2_format(cont, {}, request("GREY", 640, 480, 500)), V4L2_PIX_FMT_GREY, 640, 480, {1, 100});
 }
 
 TEST(V4l2Negotiate, LeftOutSettingsKeepTheDeviceCurrentOnes) {
@@ -199,8 +197,9 @@ TEST(V4l2Negotiate, ExplicitFormatNotOfferedListsTheOffers) {
 
 TEST(V4l2Negotiate, UnknownFormatNamesListWhatIsSupported) {
   const std::string m = error_message([] { negotiate_v4l2_format(webcam(), {}, request("Mono16")); }, ExitCode::kUsage);
-  EXPECT_CONTAINS(m, "pixel_format = Mono16: not a V4L2 pixel format this backend converts "
-                     "(Y16, Y12, Y10, GREY, YUYV, UYVY, RGB3, BGR3, MJPG)");
+  EXPECT_CONTAINS(m,
+                  "pixel_format = Mono16: not a V4L2 pixel format this backend converts "
+                  "(Y16, Y12, Y10, GREY, YUYV, UYVY, RGB3, BGR3, MJPG)");
 }
 
 TEST(V4l2Negotiate, BestFailsWhenNothingSupportedIsOffered) {
@@ -340,8 +339,9 @@ TEST(V4l2Convert, MjpgDecodesToGreyAndToleratesZeroPadding) {
 
 TEST(V4l2Convert, ColourMjpgGivesItsLuma) {
   cv::Mat colour;
-  cv::merge(std::vector<cv::Mat>{gradient(48, 32), cv::Mat(32, 48, CV_8UC1, cv::Scalar(40)), cv::Mat(255 - gradient(48, 32))},
-            colour);
+  cv::merge(
+      std::vector<cv::Mat>{gradient(48, 32), cv::Mat(32, 48, CV_8UC1, cv::Scalar(40)), cv::Mat(255 - gradient(48, 32))},
+      colour);
   std::vector<uint8_t> j;
   ASSERT_TRUE(cv::imencode(".jpg", colour, j));
   cv::Mat out;
@@ -376,7 +376,7 @@ TEST(V4l2Convert, BrokenMjpgIsIncompleteAndNeverTheLastFrame) {
   const std::vector<uint8_t> j = jpeg_of(gradient(48, 32));
   const auto l = layout(V4L2_PIX_FMT_MJPEG, 48, 32, 0);
   cv::Mat out;
-  ASSERT_TRUE(convert_v4l2_frame(j.data(), j.size(), l, out));  // `out` now holds a good frame
+  ASSERT_TRUE(convert_v4l2_frame(j.data(), j.size(), l, out));       // `out` now holds a good frame
   EXPECT_FALSE(convert_v4l2_frame(j.data(), j.size() / 2, l, out));  // cut short: no EOI
   // A marker inside the entropy-coded data, as a lost USB packet can leave.
   std::vector<uint8_t> hit = j;
