@@ -319,7 +319,15 @@ V4l2Choice negotiate_v4l2_format(const std::vector<V4l2FormatOffer>& offers, con
   const V4l2FormatOffer* offer = nullptr;
   if (!config.pixel_format.empty()) {
     const uint32_t want = fourcc_from_name(config.pixel_format);
-    if (!is_supported_v4l2_format(want)) fail("not a V4L2 pixel format this backend converts (" + supported + ")");
+    if (!is_supported_v4l2_format(want)) {
+      // Rig files mix backends: GenICam names are the likely slip.
+      const std::pair<const char*, const char*> genicam[] = {
+          {"Mono8", "GREY"}, {"Mono10", "Y10"}, {"Mono12", "Y12"}, {"Mono16", "Y16"}};
+      std::string hint;
+      for (const auto& [name, fourcc] : genicam)
+        if (config.pixel_format == name) hint = "; the V4L2 name of " + std::string(name) + " is " + fourcc;
+      fail("not a V4L2 pixel format this backend converts (" + supported + ")" + hint);
+    }
     for (const auto& o : offers)
       if (o.fourcc == want) offer = &o;
     if (!offer) fail("not offered by the device, which offers " + describe_v4l2_offers(offers));

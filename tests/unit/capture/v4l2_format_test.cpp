@@ -199,7 +199,9 @@ TEST(V4l2Negotiate, UnknownFormatNamesListWhatIsSupported) {
   const std::string m = error_message([] { negotiate_v4l2_format(webcam(), {}, request("Mono16")); }, ExitCode::kUsage);
   EXPECT_CONTAINS(m,
                   "pixel_format = Mono16: not a V4L2 pixel format this backend converts "
-                  "(Y16, Y12, Y10, GREY, YUYV, UYVY, RGB3, BGR3, MJPG)");
+                  "(Y16, Y12, Y10, GREY, YUYV, UYVY, RGB3, BGR3, MJPG); the V4L2 name of Mono16 is Y16");
+  EXPECT_CONTAINS(error_message([] { negotiate_v4l2_format(webcam(), {}, request("NV12")); }, ExitCode::kUsage),
+                  "pixel_format = NV12: not a V4L2 pixel format this backend converts");
 }
 
 TEST(V4l2Negotiate, BestFailsWhenNothingSupportedIsOffered) {
