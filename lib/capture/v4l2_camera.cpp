@@ -409,9 +409,12 @@ void V4l2Camera::start() {
   req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   req.memory = V4L2_MEMORY_MMAP;
   if (xioctl(fd_.get(), VIDIOC_REQBUFS, &req) < 0) runtime("VIDIOC_REQBUFS: " + errno_text(errno));
+  buffers_.assign(req.count, Mapped{});  // from here on stop() gives them back
   // With one buffer the driver has nowhere to write while we convert.
-  if (req.count < 2) runtime("the driver granted " + std::to_string(req.count) + " buffer(s), at least 2 are needed");
-  buffers_.assign(req.count, Mapped{});
+  if (req.count < 2) {
+    stop();
+    runtime("the driver granted " + std::to_string(req.count) + " buffer(s), at least 2 are needed");
+  }
   auto fail = [&](const std::string& what) {
     const std::string message = what + ": " + errno_text(errno);
     stop();
