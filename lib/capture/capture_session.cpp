@@ -7,6 +7,7 @@
 
 #include "capture/bounded_queue.hpp"
 #include "core/error.hpp"
+#include "io/atomic_file.hpp"
 
 namespace noctua::capture {
 namespace {
@@ -69,6 +70,9 @@ class Session {
       try {
         pairs_[item->pair].writer->write(item->id, item->frames);
         (*written_[item->pair])++;
+      } catch (const io::DiskFull& e) {
+        fail("disk full", e.what());
+        discarded_ += queue_.discard();
       } catch (const std::exception& e) {
         fail("write failed", e.what());
         discarded_ += queue_.discard();  // the disk is gone: queued pairs cannot be kept

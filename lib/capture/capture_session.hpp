@@ -77,7 +77,7 @@ struct SessionStatus {
 std::string format_status(const SessionStatus& s);
 
 struct SessionResult {
-  std::string stop_reason;  // "frames", "duration", "signal", "end of replay", "camera lost", "write failed"
+  std::string stop_reason;  // "frames", "duration", "signal", "end of replay", "camera lost", "disk full", "write failed"
   std::string error;        // what failed (camera lost, write error); empty otherwise
   nlohmann::json summary;   // per camera, per pair, queue; also written into each manifest
 };

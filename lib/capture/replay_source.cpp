@@ -22,6 +22,13 @@ int64_t realtime_ns() {
   return int64_t(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+// The device clock every replay source of the process shares (the first
+// start()), so that the two sides of a replayed pair carry equal timestamps.
+int64_t replay_epoch_ns() {
+  static const int64_t epoch = realtime_ns();
+  return epoch;
+}
+
 struct Item {
   std::string path;
   int64_t offset_ns;  // recorded time since the first frame
@@ -54,7 +61,7 @@ class ReplaySource : public CameraSource {
   std::string describe() const override { return description_; }
   void start() override {
     start_ = Clock::now();
-    start_realtime_ns_ = realtime_ns();
+    epoch_ns_ = replay_epoch_ns();
   }
   std::optional<RawFrame> next(std::chrono::milliseconds timeout) override {
     if (next_ >= items_.size()) {
@@ -73,7 +80,8 @@ class ReplaySource : public CameraSource {
     RawFrame f;
     f.camera = config_.name;
     f.frame_id = next_;
-    f.device_ns = start_realtime_ns_ + due_ns;
+    // The recorded spacing, compressed by the speed (kept as recorded at speed 0).
+    f.device_ns = epoch_ns_ + (config_.speed > 0 ? due_ns : item.offset_ns);
     f.host_ns = realtime_ns();
     f.image = io::read_image(item.path);
     f.bit_depth = f.image.depth() == CV_16U ? 16 : 8;
@@ -107,7 +115,7 @@ class ReplaySource : public CameraSource {
   std::string description_;
   std::atomic<size_t> next_{0};  // read by stats() from the status thread
   Clock::time_point start_;
-  int64_t start_realtime_ns_ = 0;
+  int64_t epoch_ns_ = 0;
 };
 
 }  // namespace

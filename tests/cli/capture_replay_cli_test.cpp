@@ -93,7 +93,7 @@ TEST(CaptureReplay, RecordsEveryPairBitExactWithSidecarsAndManifest) {
     EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0) << "frame " << i;
     json l = read_json(got.frames[i].left + ".json"), rr = read_json(got.frames[i].right + ".json");
     EXPECT_EQ(l["device_ns"], rr["device_ns"]);
-    EXPECT_EQ(l["camera"], "left");
+    EXPECT_EQ(l["camera_name"], "left");
   }
   json summary = read_json(dir / "out/capture.json");
   EXPECT_EQ(summary["complete"], true);
@@ -159,11 +159,13 @@ TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
   TempDir dir;
   std::string rig = write_rig(dir, write_recording(dir, 200, 160, 128), 0);
   fs::create_directories(dir / "small");
-  // A 1 MiB tmpfs in a private mount namespace fills after a few dozen frames;
-  // what it holds is copied out before the namespace (and the tmpfs) goes.
-  std::string cmd = "unshare -m sh -c 'mount -t tmpfs -o size=1m tmpfs " + dir / "small" + " && " +
+  // A 16 MiB tmpfs in a private mount namespace (8 MiB of it the writer's
+  // reserve for the final manifest) fills after about 100 of the 200 pairs of
+  // incompressible 16-bit noise; what it holds is copied out before the
+  // namespace (and the tmpfs) goes.
+  std::string cmd = "unshare -m sh -c 'mount -t tmpfs -o size=16m tmpfs " + dir / "small" + " && " +
                     tool_path("noctua-capture") + " record " + rig + " --out " + dir / "small/out" +
-                    " --progress never --png_compression 0; echo $? > " + dir / "rc" + "; cp -r " + dir / "small/out" +
+                    " --progress never --png_compression 1; echo $? > " + dir / "rc" + "; cp -r " + dir / "small/out" +
                     " " + dir / "kept" + "' 2> " + dir / "stderr";
   if (geteuid() != 0) cmd.replace(0, 10, "unshare -rm");
   run_shell(cmd);
@@ -171,7 +173,7 @@ TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
   std::string err = read_file(dir / "stderr");
   EXPECT_TRUE(contains(err, "disk full")) << err;
   json summary = read_json(dir / "kept/capture.json");
-  EXPECT_EQ(summary["result"]["stop_reason"], "write failed");
+  EXPECT_EQ(summary["result"]["stop_reason"], "disk full");
   size_t written = summary["result"]["pairs"]["main"]["written"];
   EXPECT_GT(written, 3u);
   EXPECT_LT(written, 200u);

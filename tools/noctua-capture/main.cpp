@@ -48,7 +48,7 @@ void declare(app::Tool& tool) {
   auto opt = [&](OptionSpec s) { tool.options().declare(std::move(s)); };
   opt({"backend", OptionType::kString, "", "", "list: only this backend (aravis, v4l2; empty = all)"});
   opt({"dry_run", OptionType::kBool, false, "", "record: open and configure the cameras, print the settings, record nothing"});
-  opt({"png_compression", OptionType::kInt, 1, "", "zlib level of the PNGs (lossless at every level; 1 is fastest)", 0.0, 9.0});
+  opt({"png_compression", OptionType::kInt, 1, "", "zlib level of the PNGs (lossless at every level; 1 is fastest)", 1.0, 9.0});
   opt({"manifest_interval", OptionType::kDouble, 1.0, "s",
        "Seconds between manifest rewrites (the per-frame journal is always current)", 0.0, 3600.0});
   declare_options(tool.options(), "", capture::SessionOptions{}, "capture");
@@ -122,7 +122,7 @@ int record(app::Tool& tool) {
   // misconfigured rig fails without touching the output directory.
   std::vector<capture::SessionCamera> cameras;
   for (const auto& c : rig.cameras) {
-    tool.log().info("opening " + c.name + " (" + c.backend + ")");
+    tool.log().debug("opening " + c.name + " (" + c.backend + ")");
     cameras.push_back({c, capture::open_camera(c)});
   }
   if (o.get_bool("dry_run")) {
@@ -142,7 +142,7 @@ int record(app::Tool& tool) {
                                               : capture::WriterMode::kNew;
   std::vector<capture::SessionPair> pairs;
   for (const auto& p : rig.pairs)
-    pairs.push_back({p, std::make_unique<capture::SequenceWriter>((fs::path(out) / p.name).string(),
+    pairs.push_back({p, std::make_unique<capture::SequenceWriter>((fs::path(out) / p.name).string(), p.name,
                                                                   pair_rig_block(rig, p), prov, wo, mode)});
   json summary = {{"kind", "capture"}, {"rig", rig.to_json()}, {"complete", false}, {"provenance", prov}};
   io::write_json_atomic(summary_path, summary);
