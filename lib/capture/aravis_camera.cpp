@@ -222,7 +222,8 @@ class AravisCamera final : public CameraSource {
     if (!streaming_) throw_runtime(kStage, label_, "next() called before start()");
     const auto deadline = Clock::now() + timeout;
     for (;;) {
-      if (lost_) throw DeviceLost(describe() + ": control of the camera was lost (no heartbeat answer)");
+      // Set by the heartbeat's control-lost signal or by a failed software trigger's probe.
+      if (lost_) throw DeviceLost(describe() + ": the camera no longer answers");
       const auto now = Clock::now();
       const auto slice = std::clamp(std::chrono::duration_cast<std::chrono::microseconds>(deadline - now),
                                     std::chrono::microseconds(0), std::chrono::microseconds(kSlice));
