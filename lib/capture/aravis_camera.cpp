@@ -148,32 +148,16 @@ int64_t realtime_ns() {
   return int64_t{t.tv_sec} * 1000000000 + t.tv_nsec;
 }
 
-// Releases the Aravis objects of a camera that is gone, off the caller's thread:
+// Releases the Aravis objects of a camera that is gone, on a detached thread:
 // disposing of a dead GigE Vision device waits for its register writes and its
 // heartbeat thread to time out (~10 s measured), which would hold up the
-// session's clean stop. The threads are joined at exit, so everything is still
-// released before the process ends.
-class Reaper {
- public:
-  static void release(std::vector<gpointer> objects) {
-    Reaper& r = instance();
-    std::lock_guard<std::mutex> lock(r.mutex_);
-    r.threads_.emplace_back([objects = std::move(objects)] {
-      for (gpointer o : objects) g_object_unref(o);
-    });
-  }
-  ~Reaper() {
-    for (auto& t : threads_) t.join();
-  }
-
- private:
-  static Reaper& instance() {
-    static Reaper r;
-    return r;
-  }
-  std::mutex mutex_;
-  std::vector<std::thread> threads_;
-};
+// session's clean stop and then the process's exit. A process that exits first
+// takes the objects (and the sockets) with it; nothing else refers to them.
+void release_in_background(std::vector<gpointer> objects) {
+  std::thread([objects = std::move(objects)] {
+    for (gpointer o : objects) g_object_unref(o);
+  }).detach();
+}
 
 bool feature_available(ArvCamera* cam, const char* feature) {
   GErr e;
@@ -265,7 +249,7 @@ class AravisCamera final : public CameraSource {
       streaming_ = false;
     }
     if (stream_) {
-      if (lost_) Reaper::release({stream_});
+      if (lost_) release_in_background({stream_});
       else g_object_unref(stream_);
       stream_ = nullptr;
       // No late frame can arrive any more: the pending gaps are final.
@@ -623,7 +607,7 @@ class AravisCamera final : public CameraSource {
     stream_ = nullptr;
     camera_ = nullptr;
     if (lost_) {
-      Reaper::release(std::move(objects));
+      release_in_background(std::move(objects));
     } else {
       for (gpointer o : objects) g_object_unref(o);
     }

@@ -27,9 +27,9 @@
 // silent for a second while a GVCP probe (gvcp_probe.hpp) gets no answer make
 // next() throw DeviceLost — within about 2 s of a camera process dying. stop() and
 // the destructor then return at once: they skip talking to the device, and the
-// Aravis objects of a dead camera are released on a background thread (Aravis's
+// Aravis objects of a dead camera are released on a detached thread (Aravis's
 // teardown of a dead GigE device waits ~10 s for its register writes and
-// heartbeat to time out), which the process joins when it exits.
+// heartbeat to time out; a process that exits sooner does not wait for it).
 #include <memory>
 #include <vector>
 
