@@ -530,13 +530,16 @@ class AravisCamera final : public CameraSource {
 
   // One buffer off the stream: a complete frame, or nullopt (counted) for a broken one.
   std::optional<RawFrame> take(ArvBuffer* buffer) {
-    const auto id = ids_.observe(arv_buffer_get_frame_id(buffer));
-    missed_ = ids_.missed();
+    const guint64 raw_id = arv_buffer_get_frame_id(buffer);
+    const auto id = ids_.observe(raw_id);
     if (arv_buffer_get_status(buffer) != ARV_BUFFER_STATUS_SUCCESS ||
         arv_buffer_get_payload_type(buffer) != ARV_BUFFER_PAYLOAD_TYPE_IMAGE) {
+      if (raw_id == 0) ids_.broken_without_id();
+      missed_ = ids_.missed();
       ++incomplete_;
       return std::nullopt;
     }
+    missed_ = ids_.missed();
     const ArvPixelFormat pf = arv_buffer_get_image_pixel_format(buffer);
     const Format* f = format_by_value(pf);
     if (!f) {
@@ -557,7 +560,7 @@ class AravisCamera final : public CameraSource {
     }
     RawFrame frame;
     frame.camera = config_.name;
-    frame.frame_id = id.value_or(arv_buffer_get_frame_id(buffer));
+    frame.frame_id = id.value_or(raw_id);
     frame.device_ns = static_cast<int64_t>(arv_buffer_get_timestamp(buffer));
     const guint64 system_ns = arv_buffer_get_system_timestamp(buffer);
     frame.host_ns = system_ns ? static_cast<int64_t>(system_ns) : realtime_ns();

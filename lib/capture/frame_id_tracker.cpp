@@ -1,5 +1,7 @@
 #include "capture/frame_id_tracker.hpp"
 
+#include <algorithm>
+
 namespace noctua::capture {
 
 namespace {
@@ -35,7 +37,9 @@ std::optional<uint64_t> FrameIdTracker::observe(uint64_t raw) {
   }
   const uint64_t gap = static_cast<uint64_t>(d) - 1;
   if (gap > kMaxRemembered) {
-    missed_ += gap;
+    const uint64_t matched = std::min(gap, anonymous_);
+    anonymous_ -= matched;
+    missed_ += gap - matched;
   } else {
     for (uint64_t k = 1; k <= gap; ++k) pending_.insert(newest_ + k);
   }
@@ -48,12 +52,17 @@ std::optional<uint64_t> FrameIdTracker::observe(uint64_t raw) {
 void FrameIdTracker::expire() {
   while (!pending_.empty() && newest_ - *pending_.begin() > window_) {
     pending_.erase(pending_.begin());
-    ++missed_;
+    count_gap();
   }
 }
 
+void FrameIdTracker::count_gap() {
+  if (anonymous_ > 0) --anonymous_;
+  else ++missed_;
+}
+
 void FrameIdTracker::finish() {
-  missed_ += pending_.size();
+  for (size_t k = pending_.size(); k > 0; --k) count_gap();
   pending_.clear();
 }
 

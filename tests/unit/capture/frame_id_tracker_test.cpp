@@ -63,16 +63,32 @@ TEST(FrameIdTracker, FinishCountsPendingGaps) {
   EXPECT_EQ(t.missed(), 3u);
 }
 
-TEST(FrameIdTracker, UnknownAndDuplicateIdsAreIgnored) {
+TEST(FrameIdTracker, DuplicateIdsAreIgnored) {
   FrameIdTracker t;
-  EXPECT_EQ(t.observe(0), std::nullopt);
   EXPECT_EQ(t.observe(7), 7u);
   EXPECT_EQ(t.observe(7), std::nullopt);
-  EXPECT_EQ(t.observe(0), std::nullopt);
   EXPECT_EQ(t.observe(6), std::nullopt);  // older, but never skipped
   EXPECT_EQ(t.observe(8), 8u);
   t.finish();
   EXPECT_EQ(t.missed(), 0u);
+}
+
+TEST(FrameIdTracker, ABrokenFrameWithoutIdFillsAGapInsteadOfCountingTwice) {
+  // 11 came broken with id 0 (counted incomplete by the caller), 12 never came.
+  FrameIdTracker t(4);
+  t.observe(10);
+  EXPECT_EQ(t.observe(0), std::nullopt);
+  t.broken_without_id();
+  t.observe(13);
+  for (uint64_t id = 14; id < 30; ++id) t.observe(id);
+  EXPECT_EQ(t.missed(), 1u);
+  // An anonymous frame with no gap to fill stays unmatched: nothing is missed.
+  FrameIdTracker u;
+  u.broken_without_id();
+  u.observe(1);
+  u.observe(2);
+  u.finish();
+  EXPECT_EQ(u.missed(), 0u);
 }
 
 TEST(FrameIdTracker, WideIdsDoNotWrapAt16Bits) {
@@ -87,8 +103,9 @@ TEST(FrameIdTracker, WideIdsDoNotWrapAt16Bits) {
 TEST(FrameIdTracker, HugeGapIsCountedWithoutRememberingEachId) {
   FrameIdTracker t;
   t.observe(1'000'000);
+  t.broken_without_id();  // one of them came broken, without an id
   t.observe(3'000'001);
-  EXPECT_EQ(t.missed(), 2'000'000u);
+  EXPECT_EQ(t.missed(), 1'999'999u);
 }
 
 }  // namespace
