@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "capture/aravis_pixel_format.hpp"
 #include "capture/frame_id_tracker.hpp"
 #include "capture/frame_pool.hpp"
 #include "capture/gvcp_probe.hpp"
@@ -31,40 +32,6 @@ constexpr auto kSilence = std::chrono::seconds(1);
 // caller waits with a long timeout.
 constexpr auto kSlice = std::chrono::milliseconds(200);
 constexpr auto kTemperaturePeriod = std::chrono::seconds(1);
-
-// The pixel formats noctua-capture stores as they come (unpacked, one sample
-// per 8- or 16-bit word, LSB-aligned). Packed ones (Mono12Packed, Mono12p, ...)
-// would need unpacking first and are refused when configuring.
-struct Format {
-  const char* name;
-  ArvPixelFormat value;
-  int cv_type;
-  int bits;
-};
-const Format kFormats[] = {
-    {"Mono8", ARV_PIXEL_FORMAT_MONO_8, CV_8UC1, 8},          {"Mono10", ARV_PIXEL_FORMAT_MONO_10, CV_16UC1, 10},
-    {"Mono12", ARV_PIXEL_FORMAT_MONO_12, CV_16UC1, 12},      {"Mono14", ARV_PIXEL_FORMAT_MONO_14, CV_16UC1, 14},
-    {"Mono16", ARV_PIXEL_FORMAT_MONO_16, CV_16UC1, 16},      {"BayerRG8", ARV_PIXEL_FORMAT_BAYER_RG_8, CV_8UC1, 8},
-    {"BayerGR8", ARV_PIXEL_FORMAT_BAYER_GR_8, CV_8UC1, 8},   {"BayerGB8", ARV_PIXEL_FORMAT_BAYER_GB_8, CV_8UC1, 8},
-    {"BayerBG8", ARV_PIXEL_FORMAT_BAYER_BG_8, CV_8UC1, 8},   {"BayerRG10", ARV_PIXEL_FORMAT_BAYER_RG_10, CV_16UC1, 10},
-    {"BayerGR10", ARV_PIXEL_FORMAT_BAYER_GR_10, CV_16UC1, 10}, {"BayerGB10", ARV_PIXEL_FORMAT_BAYER_GB_10, CV_16UC1, 10},
-    {"BayerBG10", ARV_PIXEL_FORMAT_BAYER_BG_10, CV_16UC1, 10}, {"BayerRG12", ARV_PIXEL_FORMAT_BAYER_RG_12, CV_16UC1, 12},
-    {"BayerGR12", ARV_PIXEL_FORMAT_BAYER_GR_12, CV_16UC1, 12}, {"BayerGB12", ARV_PIXEL_FORMAT_BAYER_GB_12, CV_16UC1, 12},
-    {"BayerBG12", ARV_PIXEL_FORMAT_BAYER_BG_12, CV_16UC1, 12}, {"BayerRG16", ARV_PIXEL_FORMAT_BAYER_RG_16, CV_16UC1, 16},
-    {"BayerGR16", ARV_PIXEL_FORMAT_BAYER_GR_16, CV_16UC1, 16}, {"BayerGB16", ARV_PIXEL_FORMAT_BAYER_GB_16, CV_16UC1, 16},
-    {"BayerBG16", ARV_PIXEL_FORMAT_BAYER_BG_16, CV_16UC1, 16}, {"RGB8", ARV_PIXEL_FORMAT_RGB_8_PACKED, CV_8UC3, 8},
-};
-
-const Format* format_by_name(const std::string& name) {
-  for (const auto& f : kFormats)
-    if (name == f.name) return &f;
-  return nullptr;
-}
-const Format* format_by_value(ArvPixelFormat value) {
-  for (const auto& f : kFormats)
-    if (value == f.value) return &f;
-  return nullptr;
-}
 
 std::string join(const std::vector<std::string>& items) {
   std::string s;
@@ -354,19 +321,19 @@ class AravisCamera final : public CameraSource {
         dup_strings([&](guint* n) { return arv_camera_dup_available_pixel_formats_as_strings(camera_, n, e.out()); });
     std::vector<std::string> usable;
     for (const auto& o : offered)
-      if (format_by_name(o)) usable.push_back(o);
+      if (pixel_format_by_name(o)) usable.push_back(o);
     const std::string& want = config_.pixel_format;
     if (!want.empty()) {
       if (std::find(offered.begin(), offered.end(), want) == offered.end())
         reject("pixel_format", want, "the camera offers " + join(offered));
-      if (!format_by_name(want))
+      if (!pixel_format_by_name(want))
         reject("pixel_format", want, "packed and other formats that need unpacking are not supported; use one of " + join(usable));
       arv_camera_set_pixel_format_from_string(camera_, want.c_str(), e.out());
       check(e, "pixel_format", want);
     }
     const ArvPixelFormat current = arv_camera_get_pixel_format(camera_, e.out());
     if (e) throw_runtime(kStage, label_, "cannot read the pixel format: " + e.message());
-    format_ = format_by_value(current);
+    format_ = pixel_format_by_value(static_cast<uint32_t>(current));
     if (!format_) {
       const char* name = arv_camera_get_pixel_format_as_string(camera_, e.out());
       reject("pixel_format", want.empty() ? text(name) : want,
@@ -541,7 +508,7 @@ class AravisCamera final : public CameraSource {
     }
     missed_ = ids_.missed();
     const ArvPixelFormat pf = arv_buffer_get_image_pixel_format(buffer);
-    const Format* f = format_by_value(pf);
+    const AravisPixelFormat* f = pixel_format_by_value(static_cast<uint32_t>(pf));
     if (!f) {
       std::ostringstream s;
       s << "the camera sent pixel format 0x" << std::hex << pf << ", not the configured " << format_->name;
@@ -624,7 +591,7 @@ class AravisCamera final : public CameraSource {
   ArvStream* stream_ = nullptr;
   bool is_gv_ = false;
   gulong lost_handler_ = 0;
-  const Format* format_ = nullptr;
+  const AravisPixelFormat* format_ = nullptr;
   json applied_;
   std::optional<double> exposure_us_, gain_db_, temperature_c_;
   bool has_temperature_ = false;
@@ -651,7 +618,7 @@ json features_of(ArvCamera* cam) {
   std::vector<std::string> usable, other;
   for (const auto& p :
        dup_strings([&](guint* n) { return arv_camera_dup_available_pixel_formats_as_strings(cam, n, e.out()); }))
-    (format_by_name(p) ? usable : other).push_back(p);
+    (pixel_format_by_name(p) ? usable : other).push_back(p);
   f["pixel_formats"] = usable;
   f["other_pixel_formats"] = other;  // offered, but packed or otherwise not stored as delivered
   double lo = 0, hi = 0;
