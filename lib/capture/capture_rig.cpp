@@ -76,7 +76,8 @@ const CameraConfig& CaptureRig::camera(const std::string& name) const {
 }
 
 json CameraConfig::to_json() const {
-  json j = {{"name", name}, {"backend", backend}, {"trigger", trigger}, {"packet_resend", packet_resend}};
+  json j = {{"name", name}, {"backend", backend}, {"trigger", trigger}};
+  if (backend == "aravis") j["packet_resend"] = packet_resend;
   auto put = [&](const char* key, const auto& v) {
     if (v) j[key] = *v;
   };

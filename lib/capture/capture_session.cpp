@@ -22,9 +22,9 @@ struct QueuedPair {
   FramePair frames;
 };
 
-// The state the threads share. Routing (pairing + enqueueing) runs under one
-// mutex: it is cheap next to a frame period, and it makes "is there room, take
-// an id, enqueue" atomic, so a dropped pair never consumes a frame id.
+// One recording. Routing (pairing + enqueueing) runs under one mutex: it is
+// cheap next to a frame period, and it makes "is there room, take an id,
+// enqueue" atomic, so a dropped pair never consumes a frame id.
 class Session {
  public:
   Session(std::vector<SessionCamera>& cameras, std::vector<SessionPair>& pairs, const SessionOptions& o)
@@ -36,27 +36,28 @@ class Session {
     }
   }
 
+  SessionResult run(std::optional<double> software_trigger_hz, const std::atomic<bool>& stop_requested,
+                    const std::function<void(const SessionStatus&)>& on_status);
+
+ private:
   void acquire(size_t cam) {
     CameraSource& src = *cameras_[cam].source;
+    const std::string& name = cameras_[cam].config.name;
     auto last_frame = Clock::now();
     while (!stopping_) {
       std::optional<RawFrame> f;
       try {
         f = src.next(std::chrono::milliseconds(100));
       } catch (const DeviceLost& e) {
-        fail("camera lost", "camera \"" + cameras_[cam].config.name + "\" lost: " + e.what());
-        return;
+        return fail("camera lost", "camera \"" + name + "\" lost: " + e.what());
       } catch (const std::exception& e) {
-        fail("camera failed", "camera \"" + cameras_[cam].config.name + "\": " + e.what());
-        return;
+        return fail("camera failed", "camera \"" + name + "\": " + e.what());
       }
       if (!f) {
         if (src.exhausted()) break;
-        if (options_.frame_timeout_s > 0 && seconds_since(last_frame) > options_.frame_timeout_s) {
-          fail("camera lost", "camera \"" + cameras_[cam].config.name + "\" sent no frame for " +
-                                  std::to_string(options_.frame_timeout_s) + " s");
-          return;
-        }
+        if (options_.frame_timeout_s > 0 && seconds_since(last_frame) > options_.frame_timeout_s)
+          return fail("camera lost", "camera \"" + name + "\" sent no frame for " +
+                                         std::to_string(options_.frame_timeout_s) + " s");
         continue;
       }
       last_frame = Clock::now();
@@ -72,10 +73,10 @@ class Session {
         (*written_[item->pair])++;
       } catch (const io::DiskFull& e) {
         fail("disk full", e.what());
-        discarded_ += queue_.discard();
+        discarded_ += queue_.discard();  // the disk is gone: queued pairs cannot be kept
       } catch (const std::exception& e) {
         fail("write failed", e.what());
-        discarded_ += queue_.discard();  // the disk is gone: queued pairs cannot be kept
+        discarded_ += queue_.discard();
       }
     }
   }
@@ -91,63 +92,6 @@ class Session {
     }
   }
 
-  // Pairs still held by the pairers once acquisition has ended.
-  void flush_pairers() {
-    std::lock_guard<std::mutex> lock(route_mutex_);
-    for (size_t p = 0; p < pairs_.size(); ++p)
-      for (auto& fp : pairers_[p].flush()) enqueue(p, std::move(fp.first), std::move(fp.second));
-  }
-
-  bool all_pairs_done() {
-    if (options_.frames <= 0) return false;
-    std::lock_guard<std::mutex> lock(route_mutex_);
-    for (uint64_t a : accepted_)
-      if (a < static_cast<uint64_t>(options_.frames)) return false;
-    return true;
-  }
-
-  SessionStatus status(double elapsed, std::vector<uint64_t>& last_delivered, uint64_t& last_bytes, double dt) {
-    SessionStatus s;
-    s.elapsed_s = elapsed;
-    for (size_t c = 0; c < cameras_.size(); ++c) {
-      CameraStatus cs{cameras_[c].config.name, 0, cameras_[c].source->stats()};
-      cs.fps = dt > 0 ? (cs.stats.delivered - last_delivered[c]) / dt : 0;
-      last_delivered[c] = cs.stats.delivered;
-      s.cameras.push_back(cs);
-    }
-    uint64_t bytes = 0;
-    {
-      std::lock_guard<std::mutex> lock(route_mutex_);
-      for (size_t p = 0; p < pairs_.size(); ++p)
-        s.pairs.push_back({pairs_[p].config.name, written_[p]->load(), pairers_[p].stats()});
-      s.queue_drops = queue_drops_;
-    }
-    for (const auto& p : pairs_) bytes += p.writer->bytes_written();
-    s.disk_mb_per_s = dt > 0 ? (bytes - last_bytes) / dt / 1e6 : 0;
-    last_bytes = bytes;
-    s.queue_depth = queue_.size();
-    s.queue_capacity = queue_.capacity();
-    return s;
-  }
-
-  void fail(const std::string& reason, const std::string& error) {
-    std::lock_guard<std::mutex> lock(fail_mutex_);
-    if (error_.empty()) {
-      reason_ = reason;
-      error_ = error;
-    }
-    stopping_ = true;
-  }
-
-  std::atomic<bool> stopping_{false};
-  std::atomic<size_t> exhausted_{0};
-  std::atomic<uint64_t> discarded_{0};
-  std::mutex fail_mutex_;
-  std::string reason_, error_;
-  BoundedQueue<QueuedPair> queue_;
-  uint64_t queue_drops_ = 0;
-
- private:
   void route(size_t cam, RawFrame frame) {
     std::lock_guard<std::mutex> lock(route_mutex_);
     const std::string& name = cameras_[cam].config.name;
@@ -158,6 +102,13 @@ class Session {
       // cv::Mat copies share pixels: a camera in two pairs costs no image copy.
       for (auto& fp : pairers_[p].push(side, frame)) enqueue(p, std::move(fp.first), std::move(fp.second));
     }
+  }
+
+  // Pairs still held by the pairers once acquisition has ended.
+  void flush_pairers() {
+    std::lock_guard<std::mutex> lock(route_mutex_);
+    for (size_t p = 0; p < pairs_.size(); ++p)
+      for (auto& fp : pairers_[p].flush()) enqueue(p, std::move(fp.first), std::move(fp.second));
   }
 
   // Called with route_mutex_ held.
@@ -172,14 +123,155 @@ class Session {
     else discarded_++;  // closed after a write error
   }
 
+  bool all_pairs_done() {
+    if (options_.frames <= 0) return false;
+    std::lock_guard<std::mutex> lock(route_mutex_);
+    for (uint64_t a : accepted_)
+      if (a < static_cast<uint64_t>(options_.frames)) return false;
+    return true;
+  }
+
+  // Rates are over `dt` seconds since the previous status (last_* updated).
+  SessionStatus status(double elapsed, double dt) {
+    SessionStatus s;
+    s.elapsed_s = elapsed;
+    for (size_t c = 0; c < cameras_.size(); ++c) {
+      CameraStatus cs{cameras_[c].config.name, 0, cameras_[c].source->stats()};
+      cs.fps = dt > 0 ? (cs.stats.delivered - last_delivered_[c]) / dt : 0;
+      last_delivered_[c] = cs.stats.delivered;
+      s.cameras.push_back(cs);
+    }
+    {
+      std::lock_guard<std::mutex> lock(route_mutex_);
+      for (size_t p = 0; p < pairs_.size(); ++p)
+        s.pairs.push_back({pairs_[p].config.name, written_[p]->load(), pairers_[p].stats()});
+      s.queue_drops = queue_drops_;
+    }
+    uint64_t bytes = 0;
+    for (const auto& p : pairs_) bytes += p.writer->bytes_written();
+    s.disk_mb_per_s = dt > 0 ? (bytes - last_bytes_) / dt / 1e6 : 0;
+    last_bytes_ = bytes;
+    s.queue_depth = queue_.size();
+    s.queue_capacity = queue_.capacity();
+    return s;
+  }
+
+  json summary(const SessionResult& r, const SessionStatus& last, double seconds) const {
+    json cams = json::object(), prs = json::object();
+    for (size_t c = 0; c < cameras_.size(); ++c)
+      cams[cameras_[c].config.name] = {{"source", cameras_[c].source->describe()},
+                                       {"settings", cameras_[c].source->applied_settings()},
+                                       {"stats", last.cameras[c].stats.to_json()}};
+    for (const auto& p : last.pairs) prs[p.name] = {{"written", p.written}, {"pairing", p.pairing.to_json()}};
+    return {{"stop_reason", r.stop_reason},
+            {"error", r.error},
+            {"seconds", seconds},
+            {"cameras", cams},
+            {"pairs", prs},
+            {"queue", {{"capacity", options_.queue_pairs},
+                       {"high_water", queue_.high_water()},
+                       {"dropped_full", last.queue_drops},
+                       {"discarded_after_write_error", discarded_.load()}}}};
+  }
+
+  // The first failure decides the stop reason.
+  void fail(const std::string& reason, const std::string& error) {
+    std::lock_guard<std::mutex> lock(fail_mutex_);
+    if (error_.empty()) {
+      reason_ = reason;
+      error_ = error;
+    }
+    stopping_ = true;
+  }
+
   std::vector<SessionCamera>& cameras_;
   std::vector<SessionPair>& pairs_;
   const SessionOptions& options_;
-  std::mutex route_mutex_;
+  BoundedQueue<QueuedPair> queue_;
+  std::atomic<bool> stopping_{false};
+  std::atomic<size_t> exhausted_{0};     // sources that ended (replays)
+  std::atomic<uint64_t> discarded_{0};   // pairs lost to a write error
+  std::mutex fail_mutex_;
+  std::string reason_, error_;
+  std::mutex route_mutex_;  // guards the pairers, accepted_ and queue_drops_
   std::vector<FramePairer> pairers_;
   std::vector<uint64_t> accepted_;
+  uint64_t queue_drops_ = 0;
   std::vector<std::unique_ptr<std::atomic<uint64_t>>> written_;
+  std::vector<uint64_t> last_delivered_ = std::vector<uint64_t>(cameras_.size(), 0);
+  uint64_t last_bytes_ = 0;
 };
+
+SessionResult Session::run(std::optional<double> software_trigger_hz, const std::atomic<bool>& stop_requested,
+                           const std::function<void(const SessionStatus&)>& on_status) {
+  const auto t0 = Clock::now();
+  std::vector<std::thread> writers, acquirers;
+  for (int i = 0; i < options_.writers; ++i) writers.emplace_back([&] { write_loop(); });
+  std::string reason;
+  try {
+    for (auto& c : cameras_) c.source->start();
+  } catch (const std::exception& e) {
+    fail("camera failed", e.what());
+  }
+  if (!stopping_) {
+    for (size_t c = 0; c < cameras_.size(); ++c) acquirers.emplace_back([&, c] { acquire(c); });
+  }
+  std::thread trigger;
+  std::vector<size_t> triggered;
+  for (size_t c = 0; c < cameras_.size(); ++c)
+    if (cameras_[c].config.trigger == "software") triggered.push_back(c);
+  if (!stopping_ && !triggered.empty()) trigger = std::thread([&] { trigger_loop(*software_trigger_hz, triggered); });
+
+  auto last_status = t0;
+  while (!stopping_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    double elapsed = seconds_since(t0);
+    if (stop_requested) reason = "signal";
+    else if (options_.duration_s > 0 && elapsed >= options_.duration_s) reason = "duration";
+    else if (all_pairs_done()) reason = "frames";
+    else if (exhausted_ == cameras_.size()) reason = "end of replay";
+    if (!reason.empty()) break;
+    double dt = seconds_since(last_status);
+    if (dt >= options_.status_interval_s) {
+      on_status(status(elapsed, dt));
+      last_status = Clock::now();
+    }
+  }
+  stopping_ = true;
+  for (auto& t : acquirers) t.join();
+  if (trigger.joinable()) trigger.join();
+  for (auto& c : cameras_) {
+    try {
+      c.source->stop();
+    } catch (const std::exception& e) {
+      fail("camera failed", e.what());
+    }
+  }
+  flush_pairers();
+  queue_.close();
+  for (auto& t : writers) t.join();
+  double dt = seconds_since(last_status);
+  SessionStatus final_status = status(seconds_since(t0), dt);
+  on_status(final_status);
+
+  SessionResult result;
+  result.stop_reason = error_.empty() ? reason : reason_;
+  result.error = error_;
+  result.summary = summary(result, final_status, seconds_since(t0));
+  for (auto& p : pairs_) {
+    try {
+      p.writer->close(result.summary);
+    } catch (const std::exception& e) {
+      if (result.error.empty()) {
+        result.stop_reason = "write failed";
+        result.error = e.what();
+        result.summary["stop_reason"] = result.stop_reason;
+        result.summary["error"] = result.error;
+      }
+    }
+  }
+  return result;
+}
 
 }  // namespace
 
@@ -211,91 +303,7 @@ SessionResult run_session(std::vector<SessionCamera>& cameras, std::vector<Sessi
                           std::optional<double> software_trigger_hz, const SessionOptions& options,
                           const std::atomic<bool>& stop_requested,
                           const std::function<void(const SessionStatus&)>& on_status) {
-  Session s(cameras, pairs, options);
-  const auto t0 = Clock::now();
-  std::vector<std::thread> writers, acquirers;
-  for (int i = 0; i < options.writers; ++i) writers.emplace_back([&] { s.write_loop(); });
-  std::string reason;
-  try {
-    for (auto& c : cameras) c.source->start();
-  } catch (const std::exception& e) {
-    s.fail("camera failed", e.what());
-  }
-  if (!s.stopping_) {
-    for (size_t c = 0; c < cameras.size(); ++c) acquirers.emplace_back([&, c] { s.acquire(c); });
-  }
-  std::thread trigger;
-  std::vector<size_t> triggered;
-  for (size_t c = 0; c < cameras.size(); ++c)
-    if (cameras[c].config.trigger == "software") triggered.push_back(c);
-  if (!s.stopping_ && !triggered.empty()) trigger = std::thread([&] { s.trigger_loop(*software_trigger_hz, triggered); });
-
-  std::vector<uint64_t> last_delivered(cameras.size(), 0);
-  uint64_t last_bytes = 0;
-  auto last_status = t0;
-  while (!s.stopping_) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    double elapsed = seconds_since(t0);
-    if (stop_requested) reason = "signal";
-    else if (options.duration_s > 0 && elapsed >= options.duration_s) reason = "duration";
-    else if (s.all_pairs_done()) reason = "frames";
-    else if (s.exhausted_ == cameras.size()) reason = "end of replay";
-    if (!reason.empty()) break;
-    double dt = seconds_since(last_status);
-    if (dt >= options.status_interval_s) {
-      on_status(s.status(elapsed, last_delivered, last_bytes, dt));
-      last_status = Clock::now();
-    }
-  }
-  s.stopping_ = true;
-  for (auto& t : acquirers) t.join();
-  if (trigger.joinable()) trigger.join();
-  for (auto& c : cameras) {
-    try {
-      c.source->stop();
-    } catch (const std::exception& e) {
-      s.fail("camera failed", e.what());
-    }
-  }
-  s.flush_pairers();
-  s.queue_.close();
-  for (auto& t : writers) t.join();
-  double dt = seconds_since(last_status);
-  SessionStatus final_status = s.status(seconds_since(t0), last_delivered, last_bytes, dt);
-  on_status(final_status);
-
-  SessionResult result;
-  result.stop_reason = s.error_.empty() ? reason : s.reason_;
-  result.error = s.error_;
-  json cams = json::object(), prs = json::object();
-  for (size_t c = 0; c < cameras.size(); ++c)
-    cams[cameras[c].config.name] = {{"source", cameras[c].source->describe()},
-                                    {"settings", cameras[c].source->applied_settings()},
-                                    {"stats", final_status.cameras[c].stats.to_json()}};
-  for (const auto& p : final_status.pairs)
-    prs[p.name] = {{"written", p.written}, {"pairing", p.pairing.to_json()}};
-  result.summary = {{"stop_reason", result.stop_reason},
-                    {"error", result.error},
-                    {"seconds", seconds_since(t0)},
-                    {"cameras", cams},
-                    {"pairs", prs},
-                    {"queue", {{"capacity", options.queue_pairs},
-                               {"high_water", s.queue_.high_water()},
-                               {"dropped_full", final_status.queue_drops},
-                               {"discarded_after_write_error", s.discarded_.load()}}}};
-  for (auto& p : pairs) {
-    try {
-      p.writer->close(result.summary);
-    } catch (const std::exception& e) {
-      if (result.error.empty()) {
-        result.stop_reason = "write failed";
-        result.error = e.what();
-        result.summary["stop_reason"] = result.stop_reason;
-        result.summary["error"] = result.error;
-      }
-    }
-  }
-  return result;
+  return Session(cameras, pairs, options).run(software_trigger_hz, stop_requested, on_status);
 }
 
 }  // namespace noctua::capture

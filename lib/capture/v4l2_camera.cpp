@@ -14,11 +14,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <sstream>
 
+#include "capture/frame_pool.hpp"
 #include "capture/v4l2_format.hpp"
 #include "core/error.hpp"
 
@@ -274,24 +274,6 @@ json offers_json(const std::vector<V4l2FormatOffer>& offers) {
   return formats;
 }
 
-// Hands out images for frames, reusing one once every frame that held it is
-// gone: a fresh multi-megabyte image per frame costs more in page faults than
-// the conversion. A slot is free when the pool's Mat is its only owner.
-class ImagePool {
- public:
-  cv::Mat& acquire() {
-    for (auto& m : slots_)
-      // Acquire pairs with OpenCV's acq-rel decrement in the thread that let
-      // the last frame go, so its reads are done before the slot is overwritten.
-      if (m.empty() || __atomic_load_n(&m.u->refcount, __ATOMIC_ACQUIRE) == 1) return m;
-    slots_.emplace_back();
-    return slots_.back();
-  }
-
- private:
-  std::deque<cv::Mat> slots_;  // deque: references stay valid as it grows
-};
-
 class V4l2Camera final : public CameraSource {
  public:
   explicit V4l2Camera(const CameraConfig& config);
@@ -333,7 +315,7 @@ class V4l2Camera final : public CameraSource {
   std::atomic<int> timestamps_{kUnknown};
   std::optional<uint64_t> last_sequence_;
   std::optional<double> exposure_us_;  // manual exposure read back at start
-  ImagePool pool_;
+  FramePool pool_;  // frame images, reused once the writer has let them go
   mutable std::mutex mutex_;  // stats_ (read by other threads)
   SourceStats stats_;
 };
@@ -501,7 +483,7 @@ std::optional<RawFrame> V4l2Camera::next(std::chrono::milliseconds timeout) {
     }
     last_sequence_ = f.frame_id;
 
-    cv::Mat& image = pool_.acquire();
+    cv::Mat image = pool_.acquire(int(layout_.height), int(layout_.width), v4l2_output_type(layout_.fourcc));
     const bool complete =
         b.index < buffers_.size() && !(b.flags & V4L2_BUF_FLAG_ERROR) &&
         convert_v4l2_frame(static_cast<const uint8_t*>(buffers_[b.index].start), b.bytesused, layout_, image);

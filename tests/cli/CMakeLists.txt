@@ -72,3 +72,9 @@ target_compile_definitions(detect_uav_synth_cli_test PRIVATE NOCTUA_TOOLS_DIR="$
 noctua_add_test(capture_cli_test SOURCES capture_replay_cli_test.cpp LIBS cli_helpers noctua_io)
 add_dependencies(capture_cli_test noctua-capture)
 target_compile_definitions(capture_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# Its own executable: it moves itself into a private network namespace first thing.
+noctua_add_test(capture_aravis_cli_test SOURCES capture_aravis_cli_test.cpp
+                LIBS cli_helpers noctua_io noctua_calib noctua_fake_gv_cameras)
+add_dependencies(capture_aravis_cli_test noctua-capture noctua-rectify noctua-disparity)
+target_include_directories(capture_aravis_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
+target_compile_definitions(capture_aravis_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

@@ -69,7 +69,7 @@ void expect_consistent(const std::string& pair_dir, size_t expect_frames) {
   io::Sequence seq = io::read_manifest(pair_dir + "/manifest.json");
   EXPECT_EQ(seq.frames.size(), expect_frames);
   for (size_t i = 0; i < seq.frames.size(); ++i) {
-    char id[16];
+    char id[32];
     std::snprintf(id, sizeof id, "%06zu", i);
     EXPECT_EQ(seq.frames[i].id, id);
     for (const auto& p : {seq.frames[i].left, seq.frames[i].right}) {
@@ -165,7 +165,7 @@ TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
   // namespace (and the tmpfs) goes.
   std::string cmd = "unshare -m sh -c 'mount -t tmpfs -o size=16m tmpfs " + dir / "small" + " && " +
                     tool_path("noctua-capture") + " record " + rig + " --out " + dir / "small/out" +
-                    " --progress never --png_compression 1; echo $? > " + dir / "rc" + "; cp -r " + dir / "small/out" +
+                    " --progress never --png_compression 1 --queue 500; echo $? > " + dir / "rc" + "; cp -r " + dir / "small/out" +
                     " " + dir / "kept" + "' 2> " + dir / "stderr";
   if (geteuid() != 0) cmd.replace(0, 10, "unshare -rm");
   run_shell(cmd);
@@ -179,7 +179,9 @@ TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
   EXPECT_LT(written, 200u);
   expect_consistent(dir / "kept/main", written);
   for (const auto& f : list_dir(dir / "kept/main/raw/left"))
-    if (f.size() > 4 && f.substr(f.size() - 4) == ".png") EXPECT_NO_THROW(io::check_png_structure(dir / ("kept/main/raw/left/" + f)));
+    if (f.size() > 4 && f.substr(f.size() - 4) == ".png") {
+      EXPECT_NO_THROW(io::check_png_structure(dir / ("kept/main/raw/left/" + f)));
+    }
 }
 
 TEST(CaptureReplay, BadRigFilesGiveOneLineNamingFileAndKey) {
