@@ -34,6 +34,31 @@ std::optional<Shard> parse_shard(const std::string& text) {
   return s;
 }
 
+// The arguments (without argv[0]) with GNU spellings of keys rewritten to the
+// declared key: "--dry-run" is "--dry_run" when only dry_run is declared.
+// Configs and --set take the key itself; --help lists it once.
+std::vector<std::string> gnu_spellings(int argc, char** argv, const std::vector<OptionSpec>& specs) {
+  auto declared = [&](const std::string& k) {
+    return std::any_of(specs.begin(), specs.end(), [&](const OptionSpec& s) { return s.key == k; });
+  };
+  std::vector<std::string> out;
+  bool options_ended = false;  // after "--" everything is positional
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") options_ended = true;
+    if (!options_ended && a.rfind("--", 0) == 0) {
+      size_t eq = a.find('=');
+      std::string name = a.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+      std::string key = name;
+      std::replace(key.begin(), key.end(), '-', '_');
+      if (key != name && !declared(name) && declared(key))
+        a = "--" + key + (eq == std::string::npos ? "" : a.substr(eq));
+    }
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
 }  // namespace
 
 Tool::Tool(std::string name, std::string summary) : name_(std::move(name)), summary_(std::move(summary)) {
@@ -92,19 +117,11 @@ std::optional<int> Tool::parse(int argc, char** argv) {
   std::unique_ptr<bool[]> bools(new bool[options_.specs().size()]());
   for (size_t i = 0; i < options_.specs().size(); ++i) {
     const OptionSpec& s = options_.specs()[i];
-    // The key as declared (the config name) and, for keys with '_', the GNU
-    // spelling with '-' as well: --dry_run and --dry-run are one option.
-    std::string names = "--" + s.key;
-    if (s.key.find('_') != std::string::npos) {
-      std::string dashed = s.key;
-      std::replace(dashed.begin(), dashed.end(), '_', '-');
-      names += ",--" + dashed;
-    }
     CLI::Option* o;
     if (s.type == OptionType::kBool) {
-      o = app.add_flag(names, bools[i], options_.describe(s));
+      o = app.add_flag("--" + s.key, bools[i], options_.describe(s));
     } else {
-      o = app.add_option(names, texts[i], options_.describe(s));
+      o = app.add_option("--" + s.key, texts[i], options_.describe(s));
       o->type_name(s.type == OptionType::kString ? (s.unit == "path" ? "PATH" : "TEXT")
                    : s.type == OptionType::kInt  ? "INT"
                                                  : "NUMBER");
@@ -114,7 +131,9 @@ std::optional<int> Tool::parse(int argc, char** argv) {
   }
 
   try {
-    app.parse(argc, argv);
+    std::vector<std::string> args = gnu_spellings(argc, argv, options_.specs());
+    std::reverse(args.begin(), args.end());  // CLI11 takes a vector in reverse order
+    app.parse(args);
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();
     return 0;

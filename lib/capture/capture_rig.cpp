@@ -133,11 +133,14 @@ CaptureRig parse_capture_rig(const json& j, const std::string& source) {
     const auto& c = rig.cameras[i];
     std::string key = "cameras[" + std::to_string(i) + "]";
     if (!names.insert(c.name).second) fail(key + ".name", c.name, "duplicate camera name");
-    // Two rig cameras on one device would each get half its frames.
-    std::string device = c.backend + ":" + c.id + ":" + c.serial + ":" + c.role + ":" + c.sequence;
-    if (c.backend != "replay" && c.id.empty() && c.serial.empty() && rig.cameras.size() > 1)
-      fail(key + ".id", "\"\"", "a rig of several cameras names each one (id or serial)");
-    if (!devices.insert(device).second) fail(key, c.name, "opens the same device as another camera");
+    if (c.backend != "replay") {
+      if (c.id.empty() && c.serial.empty() && rig.cameras.size() > 1)
+        fail(key + ".id", "\"\"", "a rig of several cameras names each one (id or serial)");
+      // Two rig cameras on one device would each get part of its frames (a
+      // camera in two pairs is named once and listed in both pairs instead).
+      if (!devices.insert(c.backend + ":" + c.id + ":" + c.serial).second)
+        fail(key, c.name, "opens the same device as another camera");
+    }
     if (c.trigger == "software" && !rig.software_trigger_hz)
       fail("software_trigger_hz", "missing", "camera \"" + c.name + "\" has trigger = \"software\"");
   }

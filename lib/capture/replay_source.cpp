@@ -2,6 +2,9 @@
 
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <limits>
+#include <mutex>
 #include <filesystem>
 #include <thread>
 #include <time.h>
@@ -28,6 +31,46 @@ int64_t replay_epoch_ns() {
   static const int64_t epoch = realtime_ns();
   return epoch;
 }
+
+// Replays at speed 0 (no waiting) advance in step: a source releases a frame
+// only when no other such source is still behind it in recorded time. Without
+// this, one file would race ahead of the other and the pairer would see one
+// camera silent for dozens of frames, which a live rig never does.
+class LockStep {
+ public:
+  static LockStep& instance() {
+    static LockStep l;
+    return l;
+  }
+  size_t join(int64_t first_offset_ns) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    next_.push_back(first_offset_ns);
+    return next_.size() - 1;
+  }
+  // Waits (up to `timeout`) until every other source's next frame is not earlier.
+  bool wait_turn(size_t slot, int64_t offset_ns, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return turned_.wait_for(lock, timeout, [&] {
+      for (size_t i = 0; i < next_.size(); ++i)
+        if (i != slot && next_[i] < offset_ns) return false;
+      return true;
+    });
+  }
+  // The source's next frame is at `offset_ns` (kDone when it has no more).
+  void advance(size_t slot, int64_t offset_ns) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      next_[slot] = offset_ns;
+    }
+    turned_.notify_all();
+  }
+  static constexpr int64_t kDone = std::numeric_limits<int64_t>::max();
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable turned_;
+  std::vector<int64_t> next_;
+};
 
 struct Item {
   std::string path;
@@ -56,7 +99,10 @@ class ReplaySource : public CameraSource {
       items_.push_back({path, t - *t0});
     }
     description_ = "replay:" + manifest + " (" + c.role + ", " + std::to_string(items_.size()) + " frames)";
+    // Joined on opening, before any source starts, so none runs ahead unseen.
+    if (c.speed == 0) lockstep_slot_ = LockStep::instance().join(items_.front().offset_ns);
   }
+  ~ReplaySource() override { stop(); }
 
   std::string describe() const override { return description_; }
   void start() override {
@@ -69,6 +115,8 @@ class ReplaySource : public CameraSource {
       return std::nullopt;
     }
     const Item& item = items_[next_];
+    if (lockstep_slot_ && !LockStep::instance().wait_turn(*lockstep_slot_, item.offset_ns, timeout))
+      return std::nullopt;
     // Re-timed: at speed s the recording plays s times faster.
     int64_t due_ns = config_.speed > 0 ? std::llround(item.offset_ns / config_.speed) : 0;
     auto due = start_ + std::chrono::nanoseconds(due_ns);
@@ -95,9 +143,14 @@ class ReplaySource : public CameraSource {
       if (s->contains("temperature_c")) f.temperature_c = s->at("temperature_c").get<double>();
     }
     ++next_;
+    if (lockstep_slot_)
+      LockStep::instance().advance(*lockstep_slot_, next_ < items_.size() ? items_[next_].offset_ns : LockStep::kDone);
     return f;
   }
-  void stop() override {}
+  void stop() override {
+    // A stopped source holds no other back.
+    if (lockstep_slot_) LockStep::instance().advance(*lockstep_slot_, LockStep::kDone);
+  }
   SourceStats stats() const override {
     SourceStats s;  // a file never loses frames
     s.delivered = next_;
@@ -116,6 +169,7 @@ class ReplaySource : public CameraSource {
   std::atomic<size_t> next_{0};  // read by stats() from the status thread
   Clock::time_point start_;
   int64_t epoch_ns_ = 0;
+  std::optional<size_t> lockstep_slot_;  // speed 0 only
 };
 
 }  // namespace

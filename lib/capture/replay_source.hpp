@@ -12,7 +12,8 @@
 namespace noctua::capture {
 
 // config.sequence: a manifest (or a capture pair directory holding manifest.json);
-// config.role: "left" | "right"; config.speed: 1 = recorded timing, 0 = no waiting.
+// config.role: "left" | "right"; config.speed: 1 = recorded timing, 0 = no waiting
+// (speed-0 sources of a process advance in step, in recorded time order).
 // Frame times come from each image's sidecar device_ns, else the frame's "t",
 // else frame_rate_hz (30 Hz when unset). Throws a usage Error naming the sequence
 // when it cannot be read or has no frames.

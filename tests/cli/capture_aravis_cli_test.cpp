@@ -179,5 +179,32 @@ TEST_F(CaptureAravis, AKilledCameraStopsTheRecordingCleanly) {
   EXPECT_EQ(read_json(dir / "out/main/manifest.json")["capture"]["complete"], true);
 }
 
+TEST_F(CaptureAravis, ListShowsTheCamerasAndDryRunConfiguresWithoutRecording) {
+  if (auto why = start({{"CAML"}, {"CAMR"}}); !why.empty()) GTEST_SKIP() << "SKIPPED: " << why;
+  RunResult list = run_tool("noctua-capture", {"list", "--backend", "aravis"});
+  ASSERT_EQ(list.exit_code, 0) << list.describe();
+  json cams = list.json();
+  ASSERT_EQ(cams.size(), 2u) << cams.dump(2);
+  for (const auto& c : cams) {
+    EXPECT_EQ(c["backend"], "aravis");
+    EXPECT_TRUE(c["serial"] == "CAML" || c["serial"] == "CAMR") << c.dump();
+    EXPECT_FALSE(c["features"]["pixel_formats"].empty()) << c.dump();
+  }
+  TempDir dir;
+  RunResult dry = run_tool("noctua-capture", {"record", write_rig(dir), "--dry-run", "--out", dir / "out"});
+  ASSERT_EQ(dry.exit_code, 0) << dry.describe();
+  json settings = dry.json();
+  EXPECT_EQ(settings["left"]["settings"]["pixel_format"], "Mono8");
+  EXPECT_EQ(settings["right"]["settings"]["width"], calib::synth::kW);
+  EXPECT_FALSE(exists(dir / "out")) << "a dry run wrote output";
+  // A setting the camera cannot take fails before anything is written.
+  RunResult bad = run_tool("noctua-capture", {"record", write_rig(dir, [](json& r) {
+                                                r["cameras"][1]["pixel_format"] = "Mono14";
+                                              }), "--out", dir / "out"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.describe();
+  expect_one_line_naming(bad, {"right", "pixel_format", "Mono14"});
+  EXPECT_FALSE(exists(dir / "out"));
+}
+
 }  // namespace
 }  // namespace noctua::cli_test

@@ -64,14 +64,20 @@ RunResult capture(const std::vector<std::string>& args) {
   return run_tool("noctua-capture", a);
 }
 
-// Every manifest frame has both images, whole PNGs, and sidecars; ids are contiguous.
-void expect_consistent(const std::string& pair_dir, size_t expect_frames) {
+// Every manifest frame has both images, whole PNGs, and sidecars; ids are
+// contiguous (or, after a write error, at least increasing: a frame another
+// writer thread had in flight may be missing).
+void expect_consistent(const std::string& pair_dir, size_t expect_frames, bool contiguous = true) {
   io::Sequence seq = io::read_manifest(pair_dir + "/manifest.json");
   EXPECT_EQ(seq.frames.size(), expect_frames);
   for (size_t i = 0; i < seq.frames.size(); ++i) {
     char id[32];
     std::snprintf(id, sizeof id, "%06zu", i);
-    EXPECT_EQ(seq.frames[i].id, id);
+    if (contiguous) {
+      EXPECT_EQ(seq.frames[i].id, id);
+    } else if (i > 0) {
+      EXPECT_LT(std::stoi(seq.frames[i - 1].id), std::stoi(seq.frames[i].id));
+    }
     for (const auto& p : {seq.frames[i].left, seq.frames[i].right}) {
       ASSERT_TRUE(exists(p)) << p;
       EXPECT_NO_THROW(io::read_image(p)) << p;
@@ -177,11 +183,30 @@ TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
   size_t written = summary["result"]["pairs"]["main"]["written"];
   EXPECT_GT(written, 3u);
   EXPECT_LT(written, 200u);
-  expect_consistent(dir / "kept/main", written);
+  expect_consistent(dir / "kept/main", written, false);
   for (const auto& f : list_dir(dir / "kept/main/raw/left"))
     if (f.size() > 4 && f.substr(f.size() - 4) == ".png") {
       EXPECT_NO_THROW(io::check_png_structure(dir / ("kept/main/raw/left/" + f)));
     }
+}
+
+TEST(CaptureReplay, EveryPairOfAMultiPairRigIsItsOwnSequence) {
+  // A trinocular rig: the middle camera belongs to a narrow and a wide pair.
+  TempDir dir;
+  std::string rec = write_recording(dir, 6);
+  std::string rig = write_rig(dir, rec, 0, 30, [](json& r) {
+    json far = r["cameras"][1];
+    far["name"] = "far";  // replays the same side again: files, unlike devices, can be opened twice
+    r["cameras"].push_back(far);
+    r["pairs"].push_back({{"name", "wide"}, {"left", "left"}, {"right", "far"}, {"tolerance_ms", 1}});
+  });
+  RunResult r = capture({rig, "--out", dir / "out"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  expect_consistent(dir / "out/main", 6);
+  expect_consistent(dir / "out/wide", 6);
+  json summary = read_json(dir / "out/capture.json");
+  EXPECT_EQ(summary["pairs"]["wide"], "wide/manifest.json");
+  EXPECT_EQ(read_json(dir / "out/wide/raw/right/000003.png.json")["camera_name"], "far");
 }
 
 TEST(CaptureReplay, BadRigFilesGiveOneLineNamingFileAndKey) {
