@@ -163,7 +163,13 @@ int record(app::Tool& tool) {
   std::string written;
   for (const auto& [name, p] : r.summary["pairs"].items())
     written += (written.empty() ? "" : ", ") + name + " " + std::to_string(p["written"].get<uint64_t>());
-  tool.log().info("stopped (" + r.stop_reason + "): " + written + " pairs written to " + out);
+  uint64_t unpaired = 0;
+  for (const auto& [name, p] : r.summary["pairs"].items())
+    unpaired += p["pairing"]["unpaired_left"].get<uint64_t>() + p["pairing"]["unpaired_right"].get<uint64_t>() +
+                p["pairing"]["overflow"].get<uint64_t>();
+  tool.log().info("stopped (" + r.stop_reason + "): " + written + " pairs written to " + out + "; " +
+                  std::to_string(unpaired) + " frames unpaired, " +
+                  std::to_string(r.summary["queue"]["dropped_full"].get<uint64_t>()) + " pairs dropped (queue full)");
   if (!r.error.empty())
     throw Error(ExitCode::kRuntime, r.error + " (stopped cleanly: " + written + " pairs written, manifests closed in " +
                                         out + ")");
