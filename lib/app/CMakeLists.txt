@@ -4,5 +4,6 @@ add_library(noctua_app STATIC
   log.cpp
   progress.cpp
   provenance.cpp
+  reproducible.cpp
   tool.cpp)
 target_link_libraries(noctua_app PUBLIC noctua_io noctua_core PRIVATE CLI11::CLI11)

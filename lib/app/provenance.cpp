@@ -1,5 +1,6 @@
 #include "app/provenance.hpp"
 
+#include "app/reproducible.hpp"
 #include "core/sha256.hpp"
 #include "core/version.hpp"
 
@@ -10,14 +11,15 @@ nlohmann::json provenance(const Tool& tool, const nlohmann::json& options, const
                           double seconds) {
   nlohmann::json in = nlohmann::json::array();
   for (const auto& p : inputs) in.push_back({{"path", p}, {"sha256", sha256_file(p)}});
-  return {{"tool", tool.name()},
-          {"version", kVersion},
-          {"git", kGitRevision},
-          {"options", options},
-          {"options_hash", options_hash},
-          {"inputs", in},
-          {"started", started},
-          {"seconds", seconds}};
+  nlohmann::json p{{"tool", tool.name()},
+                   {"version", kVersion},
+                   {"git", kGitRevision},
+                   {"options", options},
+                   {"options_hash", options_hash},
+                   {"inputs", in},
+                   {"started", started_stamp(started)}};
+  put_measured(p, "seconds", seconds);
+  return p;
 }
 
 }  // namespace noctua::app

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <iostream>
 
+#include "app/reproducible.hpp"
 #include "core/version.hpp"
 #include "io/json_file.hpp"
 
@@ -177,6 +178,11 @@ std::optional<int> Tool::parse(int argc, char** argv) {
     v.push_back("threads = " + std::to_string(options_.get_int("threads")) + ": must be >= 0");
   for (const auto& check : validators_)
     for (auto& m : check(options_)) v.push_back(std::move(m));
+  try {
+    source_date_epoch();  // a malformed SOURCE_DATE_EPOCH is a usage error before any work
+  } catch (const Error& e) {
+    v.push_back(e.what());
+  }
   throw_violations(name_, v);
 
   if (print_config) {

@@ -81,7 +81,7 @@ std::vector<std::string> list_dir(const std::string& dir);
 nlohmann::json read_json(const std::string& path);
 
 // A copy of j without the keys that differ between identical runs
-// (app::kTimingKeys: "started", "seconds", "timings"), at any depth.
+// (app::kTimingKeys: "started", "seconds", "timings", the grid's *_ms), at any depth.
 nlohmann::json without_timing(const nlohmann::json& j);
 
 // Dotted keys of the leaves of a nested JSON object ("sgbm.P1", "threads").

@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(app)
 add_subdirectory(io)
 add_subdirectory(stereo)
 add_subdirectory(eval)

@@ -7,6 +7,7 @@
 
 #include "app/batch.hpp"
 #include "app/provenance.hpp"
+#include "app/reproducible.hpp"
 #include "app/tool.hpp"
 #include "io/disparity_codec.hpp"
 #include "io/image_io.hpp"
@@ -258,7 +259,7 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const stereo::Matc
   json timings{{"read_ms", ms(t0, t1)}, {"match_ms", ms(t1, t2)}, {"write_ms", ms(t2, t3)}};
   for (size_t k = sidecars.size(); k-- > 0;) {  // reverse: the primary disparity's sidecar last
     sidecars[k].second["provenance"] = prov;
-    sidecars[k].second["timings"] = timings;
+    app::put_measured(sidecars[k].second, "timings", timings);
     io::write_sidecar(sidecars[k].first, sidecars[k].second);
   }
   return frame_stats;

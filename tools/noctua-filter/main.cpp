@@ -7,6 +7,7 @@
 
 #include "app/batch.hpp"
 #include "app/provenance.hpp"
+#include "app/reproducible.hpp"
 #include "app/tool.hpp"
 #include "filter/filter.hpp"
 #include "filter/mask_raster.hpp"
@@ -243,7 +244,8 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
     const auto& s = r.stats[k];
     stats.push_back({{"filter", s.name}, {"valid_in", s.valid_in}, {"removed", s.removed}, {"added", s.added},
                      {"changed", s.changed}, {"density_before", s.density_before},
-                     {"density_after", s.density_after}, {"seconds", s.seconds}});
+                     {"density_after", s.density_after}});
+    app::put_measured(stats.back(), "seconds", s.seconds);
     labels[std::to_string(k + 1)] = s.name;
   }
   const std::string b = job.base(i), out = b + ".exr";
@@ -255,7 +257,8 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
   const json prov = app::provenance(tool, options, hash, inputs, started, std::chrono::duration<double>(t3 - t0).count());
   const json timings{{"read_ms", ms(t0, t1)}, {"filter_ms", ms(t1, t2)}, {"write_ms", ms(t2, t3)}};
   json common{{"frame", side.value("frame", json{{"id", f.id}})}, {"level", side.value("level", 0)},
-              {"camera", side.value("camera", json())}, {"provenance", prov}, {"timings", timings}};
+              {"camera", side.value("camera", json())}, {"provenance", prov}};
+  app::put_measured(common, "timings", timings);
   json lab = common, val = common, main = common;
   lab.update({{"kind", "removal_labels"}, {"of", fs::path(out).filename().string()}, {"labels", labels},
               {"encoding", {{"type", "uint8"}, {"kept", 0}}}});

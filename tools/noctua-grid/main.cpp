@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "app/provenance.hpp"
+#include "app/reproducible.hpp"
 #include "app/tool.hpp"
 #include "core/parallel.hpp"
 #include "grid/occupancy.hpp"
@@ -111,8 +112,8 @@ int run_occupancy(int argc, char** argv) {
     const double ms = std::chrono::duration<double, std::milli>(clock::now() - a).count();
     insert_ms += ms;
     per_frame.push_back({{"id", f.id}, {"rays", st.rays}, {"hits", st.hits}, {"far", st.far},
-                         {"cleared_invalid", st.cleared_invalid}, {"updated_voxels", st.updated_voxels},
-                         {"insert_ms", ms}});
+                         {"cleared_invalid", st.cleared_invalid}, {"updated_voxels", st.updated_voxels}});
+    app::put_measured(per_frame.back(), "insert_ms", ms);
     inputs.push_back(f.disparity);
     tool.log().info("frame " + f.id + ": " + std::to_string(st.rays) + " rays, " +
                     std::to_string(st.updated_voxels) + " voxels updated");
@@ -150,9 +151,10 @@ int run_occupancy(int argc, char** argv) {
   io::write_point_cloud(path("occupied.ply"), centres, p_occ, io::cloud_encoding_from_name(o.get_string("cloud_encoding")));
   io::write_sidecar(path("occupied.ply"), {{"kind", "occupied_voxel_centres"}, {"grid", frame_block},
                                            {"intensity", "occupancy probability"}, {"provenance", prov}});
-  const json stats{{"known_voxels", counts.known}, {"occupied_voxels", counts.occupied}, {"free_voxels", counts.free},
-                   {"frames", frames.size()}, {"insert_ms_total", insert_ms},
-                   {"insert_ms_per_frame", insert_ms / double(frames.size())}};
+  json stats{{"known_voxels", counts.known}, {"occupied_voxels", counts.occupied}, {"free_voxels", counts.free},
+             {"frames", frames.size()}};
+  app::put_measured(stats, "insert_ms_total", insert_ms);
+  app::put_measured(stats, "insert_ms_per_frame", insert_ms / double(frames.size()));
   const json mapj{{"kind", "occupancy_map"}, {"schema", io::kSidecarSchema}, {"grid", frame_block},
                   {"layers", {{"probability", "occupancy.exr"}, {"costmap", "costmap.png"}, {"costmap_yaml", "costmap.yaml"},
                               {"occupied_voxels", "occupied.ply"}}},

@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "app/provenance.hpp"
+#include "app/reproducible.hpp"
 #include "app/tool.hpp"
 #include "core/parallel.hpp"
 #include "grid/terrain_map.hpp"
@@ -240,8 +241,9 @@ int run_terrain(int argc, char** argv) {
     per_frame.push_back({{"id", f.id}, {"points", st.points}, {"out_of_band", st.out_of_band},
                          {"dropped_pool", st.dropped_pool}, {"dirty_cells", st.dirty_cells},
                          {"tiles_in_use", st.tiles_in_use}, {"tiles_recycled", st.tiles_recycled},
-                         {"negative_cells", st.negative_cells}, {"update_ms", ms},
-                         {"vegetation_ms", vegetation ? json(veg_ms) : json()}});
+                         {"negative_cells", st.negative_cells}});
+    app::put_measured(per_frame.back(), "update_ms", ms);
+    app::put_measured(per_frame.back(), "vegetation_ms", vegetation ? json(veg_ms) : json());
     inputs.push_back(f.disparity);
     tool.log().info("frame " + f.id + ": " + std::to_string(st.points) + " points, " + std::to_string(st.dirty_cells) +
                     " cells updated");
@@ -264,8 +266,9 @@ int run_terrain(int argc, char** argv) {
     grid::VegetationScratch scratch;
     grid::crop_counts(veg_counts, win, in_window);
     const auto v = grid::classify_vegetation(in_window, load_options<grid::VegetationClassOptions>(o, "vegetation."), L, scratch);
-    veg_stats = {{"obstacle_cells", v.obstacle_cells}, {"vegetation_cells", v.vegetation_cells},
-                 {"ms_total", vegetation_ms}, {"ms_per_frame", vegetation_ms / double(frames.size())}};
+    veg_stats = {{"obstacle_cells", v.obstacle_cells}, {"vegetation_cells", v.vegetation_cells}};
+    app::put_measured(veg_stats, "ms_total", vegetation_ms);
+    app::put_measured(veg_stats, "ms_per_frame", vegetation_ms / double(frames.size()));
   }
   auto path = [&](const std::string& f) { return (fs::path(out) / f).string(); };
   const json prov = app::provenance(tool, options, hash, inputs, started,
@@ -308,9 +311,9 @@ int run_terrain(int argc, char** argv) {
                                                               "blue negative obstacle, green sparse vegetation"},
                                                   {"provenance", prov}});
   layers["classes"] = "classes.png";
-  const json stats{{"frames", frames.size()}, {"update_ms_total", update_ms},
-                   {"update_ms_per_frame", update_ms / double(frames.size())}, {"classes", class_counts},
-                   {"vegetation", veg_stats}};
+  json stats{{"frames", frames.size()}, {"classes", class_counts}, {"vegetation", veg_stats}};
+  app::put_measured(stats, "update_ms_total", update_ms);
+  app::put_measured(stats, "update_ms_per_frame", update_ms / double(frames.size()));
   const json mapj{{"kind", "terrain_map"}, {"schema", io::kSidecarSchema}, {"window", window}, {"grid", frame_block},
                   {"layers", layers}, {"stats", stats}, {"frames", per_frame}, {"provenance", prov}};
   io::write_text_atomic(path("map.json"), mapj.dump(2) + "\n");  // last: marks the map complete
