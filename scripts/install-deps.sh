@@ -25,6 +25,11 @@ PACKAGES=(
   libjpeg-dev              # noctua-capture: V4L2 motion JPEG frames
   aravis-tools             # arv-fake-gv-camera-0.8: the capture tests' GigE Vision cameras
   iproute2                 # ip: the capture tests give each fake camera its own loopback address
+  # issue 10 fan-out (scripts/fanout, scripts/slurm; tests/cli/fanout_test.sh):
+  parallel                 # GNU parallel: scripts/fanout/parallel.sh
+  slurm-wlm                # slurmctld + slurmd + sbatch: the test's single-node cluster on loopback
+  munge                    # Slurm's authentication daemon (munged, mungekey)
+  jq                       # JSON in the fan-out scripts (presets)
 )
 
 missing=()

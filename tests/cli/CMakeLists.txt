@@ -78,3 +78,9 @@ noctua_add_test(capture_aravis_cli_test SOURCES capture_aravis_cli_test.cpp
 add_dependencies(capture_aravis_cli_test noctua-capture noctua-rectify noctua-disparity)
 target_include_directories(capture_aravis_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(capture_aravis_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# Issue 10 fan-out: a local run, GNU parallel shards and a Slurm job array on a single-node
+# cluster started on loopback (slurm-wlm, munge; as root) give byte-identical outputs in
+# reproducible mode. A script test: it starts and always stops the daemons. Exit 77 = skipped
+# (not root, or the packages are missing). About 30 s.
+add_test(NAME fanout_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools)
+set_tests_properties(fanout_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

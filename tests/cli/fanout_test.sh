@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Issue 10 "fan-out": the same sequence run locally, with GNU parallel (two
+# sequences, 3 shards each) and as a Slurm job array (2 shards, then the finish
+# array) on a single-node cluster started on loopback (scripts/slurm/local-cluster.sh)
+# gives byte-identical outputs: every image and sidecar, in reproducible mode
+# (SOURCE_DATE_EPOCH). Usage: fanout_test.sh TOOLS_DIR. Exit 77 (CTest: skipped)
+# when not root or when parallel / slurm-wlm / munge are missing.
+set -euo pipefail
+tools="$(realpath "${1:?usage: $0 TOOLS_DIR}")"
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+skip() { echo "SKIPPED fanout_cli_test: $*" >&2; exit 77; }
+fail() { echo "FAILED fanout_cli_test: $*" >&2; exit 1; }
+[ "$(id -u)" -eq 0 ] || skip "needs root (the test cluster runs with SlurmUser=root, as CI does)"
+for c in parallel sbatch sinfo slurmctld slurmd munged mungekey jq ss; do
+  command -v "$c" >/dev/null || skip "$c not found (scripts/install-deps.sh installs parallel, slurm-wlm, munge)"
+done
+
+work="$(mktemp -d "${TMPDIR:-/tmp}/noctua-fanout-XXXXXX")"
+cleanup() {
+  "$root/scripts/slurm/local-cluster.sh" stop "$work/cluster" || true
+  if [ -n "${NOCTUA_KEEP_TEST_DIRS:-}" ]; then echo "kept $work" >&2; else rm -rf "$work"; fi
+}
+trap cleanup EXIT
+export NOCTUA_BIN="$tools" SOURCE_DATE_EPOCH=1700000000
+unset NOCTUA_PIPELINE NOCTUA_SHARD_STAGES NOCTUA_FINISH_STAGES
+preset="$root/tests/cli/fanout/preset.json"
+
+# A malformed SOURCE_DATE_EPOCH is a one-line usage error naming it.
+if out="$(SOURCE_DATE_EPOCH=yesterday "$tools/noctua-disparity" --left a.png --right b.png --out x 2>&1)"; then
+  fail "SOURCE_DATE_EPOCH=yesterday was accepted"
+else
+  code=$?
+  [ "$code" -eq 2 ] && [ "$(echo "$out" | wc -l)" -eq 1 ] && [[ "$out" == *"SOURCE_DATE_EPOCH = yesterday"* ]] ||
+    fail "SOURCE_DATE_EPOCH=yesterday: exit $code, stderr: $out"
+fi
+
+# lwir-road at a quarter of its pixels (same optics), 6 frames: seconds to render.
+jq '.rigs[0].width = 320 | .rigs[0].height = 256 | .rigs[0].pixel_pitch_um = 34' \
+  "$root/datasets/synth/lwir-road.json" > "$work/scene.json"
+"$tools/noctua-synth" "$work/scene.json" --out "$work/synth" --frames 6 --supersampling 1 --progress never > /dev/null
+seq="$work/synth/lwir/manifest.json"
+
+echo "== local run" >&2
+"$root/scripts/fanout/stages.sh" "$preset" "$seq" "$work/local"
+for d in disp filt; do
+  n="$(ls "$work/local/$d"/*.exr.json 2>/dev/null | grep -cv '\.removed\.' || true)"
+  [ "$n" -eq 6 ] || fail "local run: $n sidecars in $d/, expected 6"
+done
+[ -f "$work/local/grid/map.json" ] || fail "local run: no grid/map.json"
+# Reproducible mode: the stamp is SOURCE_DATE_EPOCH and no measured time is written.
+[ "$(jq -r .provenance.started "$work/local/disp/000000.exr.json")" = "2023-11-14T22:13:20Z" ] ||
+  fail "disp/000000.exr.json: provenance.started is not SOURCE_DATE_EPOCH"
+if grep -rlE '"(seconds|timings|[a-z_]*ms[a-z_]*)"' "$work/local/disp" "$work/local/filt" "$work/local/grid"; then
+  fail "measured times in reproducible outputs (files above)"
+fi
+
+# Identical trees of outputs: every file byte for byte (the runners' own logs and
+# the job bookkeeping excluded: they hold times and host names by design).
+same_tree() {
+  local got="$1" n
+  diff -r --exclude=logs --exclude=.fanout --exclude=run.json "$work/local" "$got" >&2 ||
+    fail "$got differs from the local run"
+  n="$(cd "$got" && find disp filt grid -type f | wc -l)"
+  [ "$n" -gt 30 ] || fail "$got: only $n output files"
+  echo "identical: $got ($n files)" >&2
+}
+
+echo "== GNU parallel: 2 sequences x 3 shards" >&2
+"$root/scripts/fanout/parallel.sh" --shards 3 --jobs 2 "$preset" "$work/parallel" "a=$seq" "b=$seq"
+same_tree "$work/parallel/a"
+same_tree "$work/parallel/b"
+
+echo "== Slurm: single-node cluster on loopback, 2 shards then the finish array" >&2
+"$root/scripts/slurm/local-cluster.sh" start "$work/cluster"
+export SLURM_CONF="$work/cluster/slurm.conf"
+ids="$("$root/scripts/slurm/submit.sh" --shards 2 --wait "$preset" "$work/slurm" "road=$seq")" ||
+  { tail -n 20 "$work"/slurm/.fanout/*.out >&2 || true; fail "the Slurm job array failed"; }
+[ "$(echo "$ids" | wc -l)" -eq 2 ] || fail "submit.sh printed '$ids', expected the array and finish job ids"
+same_tree "$work/slurm/road"
+echo "fanout_cli_test: local, GNU parallel and Slurm outputs are byte-identical" >&2
