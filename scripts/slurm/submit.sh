@@ -64,5 +64,16 @@ else
   # and the finish array is resubmitted (docs/fanout.md).
   fin="$(sbatch "${common[@]}" "${waitflag[@]}" --job-name noctua-finish --kill-on-invalid-dep=yes \
     --dependency "afterok:$id" --array "0-$((n - 1))$pct" "$script" finish "$outroot")"
-  echo "${fin%%;*}"
+  fin="${fin%%;*}"
+  echo "$fin"
+  if [ "$wait" -eq 1 ]; then
+    # sbatch --wait exits 0 for an array cancelled before it started (a failed shard
+    # task): ask the controller how the finish tasks ended.
+    states="$(scontrol show job -o "$fin" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | sort -u || true)"
+    if [ -n "$states" ] && [ "$states" != "JobState=COMPLETED" ]; then
+      echo "submit.sh: finish array $fin did not complete ($(echo $states)); shard array $id:" \
+        "$outroot/.fanout/noctua-shard-${id}_*.out" >&2
+      exit 1
+    fi
+  fi
 fi

@@ -40,7 +40,7 @@ jq '.rigs[0].width = 320 | .rigs[0].height = 256 | .rigs[0].pixel_pitch_um = 34'
 "$tools/noctua-synth" "$work/scene.json" --out "$work/synth" --frames 6 --supersampling 1 --progress never > /dev/null
 seq="$work/synth/lwir/manifest.json"
 
-echo "== local run" >&2
+echo "== [${SECONDS}s] local run" >&2
 "$root/scripts/fanout/stages.sh" "$preset" "$seq" "$work/local"
 for d in disp filt; do
   n="$(ls "$work/local/$d"/*.exr.json 2>/dev/null | grep -cv '\.removed\.' || true)"
@@ -58,23 +58,38 @@ fi
 # the job bookkeeping excluded: they hold times and host names by design).
 same_tree() {
   local got="$1" n
-  diff -r --exclude=logs --exclude=.fanout --exclude=run.json "$work/local" "$got" >&2 ||
+  diff -r --exclude=logs --exclude=.fanout --exclude="run*.json" "$work/local" "$got" >&2 ||
     fail "$got differs from the local run"
   n="$(cd "$got" && find disp filt grid -type f | wc -l)"
   [ "$n" -gt 30 ] || fail "$got: only $n output files"
   echo "identical: $got ($n files)" >&2
 }
 
-echo "== GNU parallel: 2 sequences x 3 shards" >&2
+echo "== [${SECONDS}s] GNU parallel: 2 sequences x 3 shards" >&2
 "$root/scripts/fanout/parallel.sh" --shards 3 --jobs 2 "$preset" "$work/parallel" "a=$seq" "b=$seq"
 same_tree "$work/parallel/a"
 same_tree "$work/parallel/b"
 
-echo "== Slurm: single-node cluster on loopback, 2 shards then the finish array" >&2
+echo "== [${SECONDS}s] Slurm: single-node cluster on loopback, 2 shards then the finish array" >&2
 "$root/scripts/slurm/local-cluster.sh" start "$work/cluster"
 export SLURM_CONF="$work/cluster/slurm.conf"
+# First with frame 000003 unreadable: its shard task (1/2: frames 1, 3, 5) fails, the
+# finish array is cancelled, and resubmitting the same command redoes only what is missing.
+left3="$work/synth/lwir/left/000003.png"
+cp "$left3" "$work/000003.png"
+echo "not a PNG" > "$left3"
+if "$root/scripts/slurm/submit.sh" --shards 2 --wait "$preset" "$work/slurm" "road=$seq" > /dev/null; then
+  fail "submit.sh --wait succeeded with a failing shard task"
+fi
+[ ! -e "$work/slurm/road/grid" ] || fail "the finish array ran after a failed shard task"
+[ -f "$work/slurm/road/disp/000005.exr.json" ] && [ ! -e "$work/slurm/road/disp/000003.exr.json" ] ||
+  fail "the failing shard task did not finish its other frames"
+cp "$work/000003.png" "$left3"
+echo "== [${SECONDS}s] Slurm: resubmitted" >&2
 ids="$("$root/scripts/slurm/submit.sh" --shards 2 --wait "$preset" "$work/slurm" "road=$seq")" ||
   { tail -n 20 "$work"/slurm/.fanout/*.out >&2 || true; fail "the Slurm job array failed"; }
 [ "$(echo "$ids" | wc -l)" -eq 2 ] || fail "submit.sh printed '$ids', expected the array and finish job ids"
 same_tree "$work/slurm/road"
-echo "fanout_cli_test: local, GNU parallel and Slurm outputs are byte-identical" >&2
+[ "$(jq .skipped "$work/slurm/road/logs/disparity-1-of-2.json")" = 2 ] ||
+  fail "the resubmitted shard 1/2 did not resume (logs/disparity-1-of-2.json)"
+echo "fanout_cli_test: local, GNU parallel and Slurm outputs are byte-identical (${SECONDS} s)" >&2
