@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared by scripts/fanout/parallel.sh and scripts/slurm/*: which runner each job
 # calls, which stages shard over frames, and the sequence table. Sourced, not run.
 

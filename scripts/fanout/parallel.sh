@@ -38,6 +38,7 @@ outroot="$(realpath "$outroot")"
 table="$outroot/.fanout/sequences.tsv"
 fanout_table "$table" "$@"
 
+# shellcheck disable=SC2054  # "soon,fail=1" is one argument
 popts=(--halt soon,fail=1 --colsep '\t' --tagstring '{1}')
 [ -n "$jobs" ] && popts+=(-j "$jobs")
 [ -n "$sshlogin" ] && popts+=(--sshlogin "$sshlogin" --workdir "$PWD")

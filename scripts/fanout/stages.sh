@@ -59,13 +59,13 @@ wanted() {
   jq -e --arg s "$1" 'has($s)' "$preset" >/dev/null || return 1
   [ -z "$stages" ] || [[ ",$stages," == *",$1,"* ]]
 }
-run_stage() {
-  local name="$1"
-  shift
+run_stage() {  # run_stage NAME TOOL ARGS...
+  local name="$1" tool="$2"
+  shift 2
   local extra=()
   mapfile -d '' extra < <(stage_args "$name")
   echo "== $name (shard $shard) in $outdir" >&2
-  "$bin/$@" "${extra[@]}" --resume --progress never ${NOCTUA_THREADS:+--threads "$NOCTUA_THREADS"} \
+  "$bin/$tool" "$@" "${extra[@]}" --resume --progress never ${NOCTUA_THREADS:+--threads "$NOCTUA_THREADS"} \
     > "logs/$name-$tag.json"
 }
 for s in rectify detect evaluate; do

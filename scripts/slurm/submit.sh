@@ -71,7 +71,7 @@ else
     # task): ask the controller how the finish tasks ended.
     states="$(scontrol show job -o "$fin" 2>/dev/null | grep -o 'JobState=[A-Z_]*' | sort -u || true)"
     if [ -n "$states" ] && [ "$states" != "JobState=COMPLETED" ]; then
-      echo "submit.sh: finish array $fin did not complete ($(echo $states)); shard array $id:" \
+      echo "submit.sh: finish array $fin did not complete (${states//$'\n'/ }); shard array $id:" \
         "$outroot/.fanout/noctua-shard-${id}_*.out" >&2
       exit 1
     fi

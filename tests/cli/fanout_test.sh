@@ -43,7 +43,7 @@ seq="$work/synth/lwir/manifest.json"
 echo "== [${SECONDS}s] local run" >&2
 "$root/scripts/fanout/stages.sh" "$preset" "$seq" "$work/local"
 for d in disp filt; do
-  n="$(ls "$work/local/$d"/*.exr.json 2>/dev/null | grep -cv '\.removed\.' || true)"
+  n="$(find "$work/local/$d" -name '*.exr.json' ! -name '*.removed.*' | wc -l)"
   [ "$n" -eq 6 ] || fail "local run: $n sidecars in $d/, expected 6"
 done
 [ -f "$work/local/grid/map.json" ] || fail "local run: no grid/map.json"
