@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Issue 10 "fan-out": the same sequence run locally, with GNU parallel (two
-# sequences, 3 shards each) and as a Slurm job array (2 shards, then the finish
-# array) on a single-node cluster started on loopback (scripts/slurm/local-cluster.sh)
+# sequences, 3 shards each; one job per sequence) and as Slurm job arrays (2 shards,
+# then the finish array; one task per sequence) on a single-node cluster started on loopback (scripts/slurm/local-cluster.sh)
 # gives byte-identical outputs: every image and sidecar, in reproducible mode
 # (SOURCE_DATE_EPOCH). Usage: fanout_test.sh TOOLS_DIR. Exit 77 (CTest: skipped)
 # when not root or when parallel / slurm-wlm / munge are missing.
@@ -69,6 +69,9 @@ echo "== [${SECONDS}s] GNU parallel: 2 sequences x 3 shards" >&2
 "$root/scripts/fanout/parallel.sh" --shards 3 --jobs 2 "$preset" "$work/parallel" "a=$seq" "b=$seq"
 same_tree "$work/parallel/a"
 same_tree "$work/parallel/b"
+echo "== [${SECONDS}s] GNU parallel: one job per sequence" >&2
+"$root/scripts/fanout/parallel.sh" "$preset" "$work/parallel-whole" "c=$seq"
+same_tree "$work/parallel-whole/c"
 
 echo "== [${SECONDS}s] Slurm: single-node cluster on loopback, 2 shards then the finish array" >&2
 "$root/scripts/slurm/local-cluster.sh" start "$work/cluster"
@@ -85,11 +88,16 @@ fi
 [ -f "$work/slurm/road/disp/000005.exr.json" ] && [ ! -e "$work/slurm/road/disp/000003.exr.json" ] ||
   fail "the failing shard task did not finish its other frames"
 cp "$work/000003.png" "$left3"
-echo "== [${SECONDS}s] Slurm: resubmitted" >&2
+echo "== [${SECONDS}s] Slurm: resubmitted, and one task per sequence beside it" >&2
+whole="$("$root/scripts/slurm/submit.sh" "$preset" "$work/slurm-whole" "road=$seq")"
 ids="$("$root/scripts/slurm/submit.sh" --shards 2 --wait "$preset" "$work/slurm" "road=$seq")" ||
   { tail -n 20 "$work"/slurm/.fanout/*.out >&2 || true; fail "the Slurm job array failed"; }
 [ "$(echo "$ids" | wc -l)" -eq 2 ] || fail "submit.sh printed '$ids', expected the array and finish job ids"
 same_tree "$work/slurm/road"
+for _ in $(seq 240); do [ -z "$(squeue -h -j "$whole" 2>/dev/null)" ] && break; sleep 0.25; done
+[ "$(scontrol show job -o "$whole" | grep -o 'JobState=[A-Z]*')" = "JobState=COMPLETED" ] ||
+  fail "the one-task-per-sequence array $whole did not complete: $(scontrol show job -o "$whole")"
+same_tree "$work/slurm-whole/road"
 [ "$(jq .skipped "$work/slurm/road/logs/disparity-1-of-2.json")" = 2 ] ||
   fail "the resubmitted shard 1/2 did not resume (logs/disparity-1-of-2.json)"
 echo "fanout_cli_test: local, GNU parallel and Slurm outputs are byte-identical (${SECONDS} s)" >&2
