@@ -2,7 +2,8 @@
 # Shared by scripts/fanout/parallel.sh and scripts/slurm/*: which runner each job
 # calls, which stages shard over frames, and the sequence table. Sourced, not run.
 
-# The per-sequence runner, called as RUNNER PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b].
+# The per-sequence runner, called as
+#   RUNNER PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b] [--threads N].
 # scripts/fanout/stages.sh stands in until scripts/pipeline.sh lands; then this
 # line becomes "$NOCTUA_ROOT/scripts/pipeline.sh".
 NOCTUA_PIPELINE="${NOCTUA_PIPELINE:-$NOCTUA_ROOT/scripts/fanout/stages.sh}"

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Interim stand-in for scripts/pipeline.sh with the same calling convention:
-#   stages.sh PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b,..]
+#   stages.sh PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b,..] [--threads N]
 # It runs the stages disparity, filter and grid (those the preset names, in that
 # order) with the tools directly, each with --resume, and writes the run layout of
 # docs/pipeline.md (OUTDIR/disp, OUTDIR/filt, OUTDIR/grid). The fan-out scripts
@@ -15,18 +15,19 @@
 # Tools run with OUTDIR as working directory and stage outputs named relative to
 # it (disp/, filt/), so the sidecars' input paths do not depend on where OUTDIR
 # is: runs into different directories can be compared byte for byte (with
-# SOURCE_DATE_EPOCH set, see docs/fanout.md). Set NOCTUA_THREADS to pass --threads.
+# SOURCE_DATE_EPOCH set, see docs/fanout.md). --threads N goes to every tool.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
-usage() { echo "usage: $0 PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b,..]" >&2; exit 2; }
+usage() { echo "usage: $0 PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b,..] [--threads N]" >&2; exit 2; }
 [ $# -ge 3 ] || usage
 preset="$1" sequence="$2" outdir="$3"
 shift 3
-shard="0/1" stages=""
+shard="0/1" stages="" threads=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --shard) [ $# -ge 2 ] || usage; shard="$2"; shift 2 ;;
     --stages) [ $# -ge 2 ] || usage; stages="$2"; shift 2 ;;
+    --threads) [ $# -ge 2 ] || usage; threads="$2"; shift 2 ;;
     *) echo "stages.sh: unknown argument $1" >&2; usage ;;
   esac
 done
@@ -37,6 +38,7 @@ jq -e 'type == "object"' "$preset" >/dev/null 2>&1 || { echo "stages.sh: $preset
 manifest="$(realpath "$sequence")"
 preset="$(realpath "$preset")"
 [[ "$shard" =~ ^[0-9]+/[1-9][0-9]*$ ]] || { echo "stages.sh: --shard $shard: expected K/N" >&2; exit 2; }
+[ -z "$threads" ] || [[ "$threads" =~ ^[0-9]+$ ]] || { echo "stages.sh: --threads $threads: expected a number" >&2; exit 2; }
 known="disparity filter grid"
 if [ -n "$stages" ]; then
   for s in ${stages//,/ }; do
@@ -65,7 +67,7 @@ run_stage() {  # run_stage NAME TOOL ARGS...
   local extra=()
   mapfile -d '' extra < <(stage_args "$name")
   echo "== $name (shard $shard) in $outdir" >&2
-  "$bin/$tool" "$@" "${extra[@]}" --resume --progress never ${NOCTUA_THREADS:+--threads "$NOCTUA_THREADS"} \
+  "$bin/$tool" "$@" "${extra[@]}" --resume --progress never ${threads:+--threads "$threads"} \
     > "logs/$name-$tag.json"
 }
 for s in rectify detect evaluate; do

@@ -16,7 +16,8 @@ export NOCTUA_ROOT
 source "$NOCTUA_ROOT/scripts/fanout/common.sh"
 i="${SLURM_ARRAY_TASK_ID:?not a Slurm array task}"
 # The task's CPUs, not the node's: tools default to every core they see.
-export NOCTUA_THREADS="${NOCTUA_THREADS:-${SLURM_CPUS_PER_TASK:-}}"
+threads=()
+[ -n "${SLURM_CPUS_PER_TASK:-}" ] && threads=(--threads "$SLURM_CPUS_PER_TASK")
 case "$phase" in
   all|finish) seq_index="$i" ;;
   shard) seq_index=$((i / shards)) shard="$((i % shards))/$shards" ;;
@@ -27,7 +28,8 @@ line="$(sed -n "$((seq_index + 1))p" "$outroot/.fanout/sequences.tsv")"
 name="${line%%$'\t'*}" manifest="${line#*$'\t'}"
 echo "noctua-array: task $i ($phase) on $(hostname): $name" >&2
 case "$phase" in
-  all) exec "$NOCTUA_PIPELINE" "$preset" "$manifest" "$outroot/$name" ;;
-  shard) exec "$NOCTUA_PIPELINE" "$preset" "$manifest" "$outroot/$name" --shard "$shard" --stages "$NOCTUA_SHARD_STAGES" ;;
-  finish) exec "$NOCTUA_PIPELINE" "$preset" "$manifest" "$outroot/$name" --stages "$NOCTUA_FINISH_STAGES" ;;
+  all) exec "$NOCTUA_PIPELINE" "$preset" "$manifest" "$outroot/$name" "${threads[@]}" ;;
+  shard) exec "$NOCTUA_PIPELINE" "$preset" "$manifest" "$outroot/$name" --shard "$shard" \
+    --stages "$NOCTUA_SHARD_STAGES" "${threads[@]}" ;;
+  finish) exec "$NOCTUA_PIPELINE" "$preset" "$manifest" "$outroot/$name" --stages "$NOCTUA_FINISH_STAGES" "${threads[@]}" ;;
 esac

@@ -22,7 +22,7 @@ while [ $# -gt 0 ]; do
     --shards) shards="${2:-}"; shift 2 ;;
     --throttle) throttle="${2:-}"; shift 2 ;;
     --wait) wait=1; shift ;;
-    -h|--help) sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set /p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
     --*) fanout_die "unknown option $1" ;;
     *) break ;;
   esac

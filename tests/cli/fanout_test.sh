@@ -66,7 +66,7 @@ same_tree() {
 }
 
 echo "== [${SECONDS}s] GNU parallel: 2 sequences x 3 shards" >&2
-"$root/scripts/fanout/parallel.sh" --shards 3 --jobs 2 "$preset" "$work/parallel" "a=$seq" "b=$seq"
+"$root/scripts/fanout/parallel.sh" --shards 3 --jobs 2 --threads 1 "$preset" "$work/parallel" "a=$seq" "b=$seq"
 same_tree "$work/parallel/a"
 same_tree "$work/parallel/b"
 echo "== [${SECONDS}s] GNU parallel: one job per sequence" >&2
