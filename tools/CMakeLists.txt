@@ -8,6 +8,7 @@ endfunction()
 
 noctua_tool(noctua-disparity LIBS noctua_stereo noctua_viz)
 noctua_tool(noctua-evaluate LIBS noctua_eval noctua_viz)
+target_sources(noctua-evaluate PRIVATE noctua-evaluate/run_dir.cpp)
 noctua_tool(noctua-filter LIBS noctua_filter)
 noctua_tool(noctua-synth LIBS noctua_synth)
 noctua_tool(noctua-rig LIBS noctua_rig)

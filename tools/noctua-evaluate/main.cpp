@@ -23,6 +23,7 @@
 #include "io/json_file.hpp"
 #include "io/manifest.hpp"
 #include "io/sidecar.hpp"
+#include "run_dir.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -47,6 +48,8 @@ void declare(app::Tool& tool) {
   tool.io_option("output", "Write the JSON report here instead of stdout");
   tool.io_option("error-maps", "Directory for one error-map PNG per frame");
   tool.io_option("baseline", "Baseline report JSON: exit 1 when a metric is worse beyond its tolerance");
+  tool.io_option("run", "Run directory (docs/pipeline.md layout) that --report describes");
+  tool.io_option("report", "Write the run's self-contained HTML report here (needs --run)");
   tool.positionals({"estimate", "gt"}, "ESTIMATE GT");
   auto opt = [&](OptionSpec s) { tool.options().declare(std::move(s)); };
   opt({"gt_encoding", OptionType::kString, "", "",
@@ -70,6 +73,11 @@ void declare(app::Tool& tool) {
   opt({"label", OptionType::kString, "", "", "Name prefixed to the summary rows of the stderr table (e.g. the matcher)"});
   opt({"tolerance", OptionType::kString, "", "",
        "Comma-separated METRIC=VALUE regression tolerances (default: every shared metric, 0)"});
+  opt({"report.range_min_m", OptionType::kDouble, 0.0, "m", "Report: nearest range of the range histograms", 0.0, 1e6});
+  opt({"report.range_max_m", OptionType::kDouble, 80.0, "m", "Report: farthest range of the range histograms", 0.0, 1e6});
+  opt({"report.range_bins", OptionType::kInt, 40, "", "Report: bins of the range histograms and accuracy plot", 1.0, 10000.0});
+  opt({"report.worst_frames", OptionType::kInt, 4, "", "Report: thumbnails of this many worst frames (by bad_<bad_threshold>)",
+       0.0, 1000.0});
   tool.validator([](const OptionSet& o) {
     std::vector<std::string> v;
     auto check = [&](const std::function<void()>& f) {
@@ -82,13 +90,23 @@ void declare(app::Tool& tool) {
     if (!o.get_string("gt_encoding").empty())
       check([&] { io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding"); });
     check([&] { eval::parse_tolerances(tolerance_specs(o)); });
+    if (o.get_double("report.range_max_m") <= o.get_double("report.range_min_m"))
+      v.push_back("report.range_max_m = " + std::to_string(o.get_double("report.range_max_m")) +
+                  ": must be > report.range_min_m");
     return v;
   });
   tool.requirement([](const OptionSet& o) {
     std::vector<std::string> v;
     bool pair = !o.get_string("estimate").empty() || !o.get_string("gt").empty();
     bool manifest = !o.get_string("manifest").empty();
-    if (pair == manifest) v.push_back("give either ESTIMATE GT or --manifest with --estimates");
+    const bool report = !o.get_string("report").empty();
+    // A report alone describes the run directory (its eval/report.json when there is one).
+    if (pair == manifest && !(report && !pair))
+      v.push_back("give either ESTIMATE GT or --manifest with --estimates");
+    if (report && o.get_string("run").empty()) v.push_back("report = " + o.get_string("report") + ": needs --run OUTDIR");
+    if (!report && !o.get_string("run").empty()) v.push_back("run = " + o.get_string("run") + ": only used with --report");
+    if (report && !o.get_string("run").empty() && !std::filesystem::is_directory(o.get_string("run")))
+      v.push_back("run = " + o.get_string("run") + ": not a directory");
     if (pair && (o.get_string("estimate").empty() || o.get_string("gt").empty()))
       v.push_back("ESTIMATE and GT go together");
     if (manifest && o.get_string("estimates").empty()) v.push_back("estimates = \"\": --manifest needs --estimates DIR");
@@ -101,7 +119,10 @@ void declare(app::Tool& tool) {
       "  noctua-evaluate disp/aloe.exr aloeGT.png --gt_encoding png:1 --error-maps err/\n"
       "  noctua-evaluate --manifest ../shared/datasets/manifest.json --estimates disp/ --output report.json\n"
       "  noctua-evaluate --manifest m.json --estimates disp/ --baseline tests/baselines/sgbm.json "
-      "--tolerance totbad_2.0=0.1\n");
+      "--tolerance totbad_2.0=0.1\n"
+      "  noctua-evaluate --manifest m.json --estimates run/filt --output run/eval/report.json "
+      "--run run --report run/eval/report.html\n"
+      "  noctua-evaluate --run run --report report.html   (a run without ground truth)\n");
 }
 
 struct Item {
@@ -241,11 +262,29 @@ void print_table(const std::vector<Scored>& rows, const json& report, const std:
   line(prefix + "mean (" + std::to_string(agg.value("n_frames", 0)) + " frames)", agg);
 }
 
+// The HTML report of --run, with `evaluation` (this invocation's scores, or null).
+int write_report(app::Tool& tool, const json& evaluation) {
+  const OptionSet& o = tool.options();
+  evaluate::ReportSettings s;
+  s.bins = {o.get_double("report.range_min_m"), o.get_double("report.range_max_m"), o.get_int("report.range_bins")};
+  s.worst_frames = o.get_int("report.worst_frames");
+  s.bad_threshold = o.get_double("bad_threshold");
+  const eval::RunReport r = evaluate::gather_run_report(o.get_string("run"), evaluation, s);
+  io::write_text_atomic(o.get_string("report"), eval::render_run_report(r));
+  io::write_sidecar(o.get_string("report"), {{"kind", "run_report"}, {"run", o.get_string("run")},
+                                             {"sections", eval::report_section_ids()}, {"missing", r.missing},
+                                             {"tool", tool.name()}, {"version", kVersion}, {"git", kGitRevision},
+                                             {"options", o.output_options_json()}});
+  tool.log().info("report " + o.get_string("report"));
+  return 0;
+}
+
 int run(int argc, char** argv) {
   app::Tool tool("noctua-evaluate", "Score disparity maps against ground truth");
   declare(tool);
   if (auto code = tool.parse(argc, argv)) return *code;
   const OptionSet& o = tool.options();
+  if (o.get_string("manifest").empty() && o.get_string("estimate").empty()) return write_report(tool, json());
 
   // A missing baseline fails before any work, and is never created implicitly.
   if (!o.get_string("baseline").empty() && !io::file_exists(o.get_string("baseline")))
@@ -355,6 +394,7 @@ int run(int argc, char** argv) {
   }
   if (o.get_string("output").empty()) std::cout << report.dump(2) << "\n";
   else io::write_json_atomic(o.get_string("output"), report);
+  if (!o.get_string("report").empty()) write_report(tool, report);
   return code;
 }
 
