@@ -25,6 +25,7 @@ PACKAGES=(
   libjpeg-dev              # noctua-capture: V4L2 motion JPEG frames
   aravis-tools             # arv-fake-gv-camera-0.8: the capture tests' GigE Vision cameras
   iproute2                 # ip: the capture tests give each fake camera its own loopback address
+  chromium                 # headless browser: tests/cli/report_cli_test.cpp loads the HTML report, screenshots it
 )
 
 missing=()

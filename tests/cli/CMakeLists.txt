@@ -78,3 +78,8 @@ noctua_add_test(capture_aravis_cli_test SOURCES capture_aravis_cli_test.cpp
 add_dependencies(capture_aravis_cli_test noctua-capture noctua-rectify noctua-disparity)
 target_include_directories(capture_aravis_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(capture_aravis_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# noctua-evaluate --report on a 4-frame lwir-road run (synth, disparity, filter, grid, detect),
+# loaded in headless chromium (skips without it); renders 4 frames and starts chromium 3 times: slow.
+noctua_add_test(report_cli_test SOURCES report_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)
+add_dependencies(report_cli_test noctua-synth noctua-disparity noctua-filter noctua-grid noctua-detect noctua-evaluate)
+target_compile_definitions(report_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

@@ -120,7 +120,9 @@ std::string RunResult::describe() const {
 
 std::string tool_path(const std::string& name) { return std::string(NOCTUA_TOOLS_DIR) + "/" + name; }
 
-RunResult run(const std::vector<std::string>& argv, const std::string& stdin_path, int timeout_s) {
+RunResult run(const std::vector<std::string>& argv, const std::string& stdin_path, int timeout_s,
+              long max_resident_mib) {
+  const long max_resident = max_resident_mib > 0 ? max_resident_mib << 20 : kMaxResidentBytes;
   TempDir io;
   std::string out = io / "stdout", err = io / "stderr";
   pid_t pid = ::fork();
@@ -137,7 +139,8 @@ RunResult run(const std::vector<std::string>& argv, const std::string& stdin_pat
     std::string why;
     if (std::chrono::steady_clock::now() > deadline)
       why = "did not finish within " + std::to_string(timeout_s) + " s";
-    if (polls % 20 == 0 && group_resident_bytes(pid) > kMaxResidentBytes) why = "used more than " + std::to_string(kMaxResidentBytes >> 20) + " MiB of memory";
+    if (polls % 20 == 0 && group_resident_bytes(pid) > max_resident)
+      why = "used more than " + std::to_string(max_resident >> 20) + " MiB of memory";
     if (!why.empty()) {
       ::kill(-pid, SIGKILL);
       ::waitpid(pid, &status, 0);

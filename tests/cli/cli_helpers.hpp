@@ -32,7 +32,10 @@ std::string tool_path(const std::string& name);
 // is killed with SIGKILL (and the test fails) when it is still running after
 // `timeout_s` or holds more than 512 MiB resident, so that a hang or a runaway
 // allocation fails one test instead of the suite or the machine.
-RunResult run(const std::vector<std::string>& argv, const std::string& stdin_path = "/dev/null", int timeout_s = 120);
+// `max_resident_mib` > 0 replaces that cap for third-party programs (headless
+// chromium's processes together hold more than our tools ever should).
+RunResult run(const std::vector<std::string>& argv, const std::string& stdin_path = "/dev/null", int timeout_s = 120,
+              long max_resident_mib = 0);
 // `/bin/sh -c command` (pipes, redirections).
 RunResult run_shell(const std::string& command, int timeout_s = 120);
 // run() with tool_path(tool) prepended.
