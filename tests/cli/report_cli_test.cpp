@@ -1,6 +1,7 @@
 // noctua-evaluate --report on a small real run (issue 10): noctua-synth lwir-road
 // (4 frames) -> noctua-disparity (configs/lwir-jpl.json) -> noctua-filter
-// (configs/lwir-jpl-filter.json) -> noctua-grid occupancy -> noctua-detect, laid
+// (configs/lwir-jpl-filter.json) -> noctua-grid occupancy -> noctua-detect
+// (configs/uav-vista-detect.json), laid
 // out as scripts/pipeline.sh does (docs/pipeline.md), scored and reported by one
 // noctua-evaluate call. The page is then loaded in headless Debian chromium:
 // no console message, every image decoded, no resource fetched, every section
@@ -55,7 +56,8 @@ class ReportOnLwirRoad : public ::testing::Test {
           "--manifest", manifest, "--out", run + "/filt", "--progress", "never"});
     step({tool_path("noctua-grid"), "occupancy", "--manifest", manifest, "--input", run + "/filt", "--out",
           run + "/grid", "--progress", "never"});
-    step({tool_path("noctua-detect"), "--input", run + "/filt", "--manifest", manifest, "--out", run + "/detect",
+    // The VISTA preset's segmentation finds lwir-road's obstacles (the defaults track none here).
+    step({tool_path("noctua-detect"), "--config", root + "/configs/uav-vista-detect.json", "--input", run + "/filt", "--manifest", manifest, "--out", run + "/detect",
           "--progress", "never"});
     // run.json as scripts/pipeline.sh writes it (a subset: the report reads stage names and seconds).
     write_file(run + "/run.json",
@@ -91,8 +93,9 @@ TEST_F(ReportOnLwirRoad, PageHasEveryPartAndIsSelfContained) {
                              "<td>streamer</td>", "grid/costmap.png", "000000 error map", "run.json",
                              "<td>2.0</td>"})  // disparity: 4 frames over run.json's 2.0 s
     EXPECT_TRUE(contains(html, needle)) << needle;
-  // The grid ran occupancy only; lwir-road has no tracked obstacle at its defaults.
-  EXPECT_TRUE(contains(html, "No tracks in the 4 detect/ frames."));
+  // Tracks of the obstacles over the 4 frames (plots and table).
+  for (const char* needle : {"Track ids over frames", "Track distance over frames", "<td>1</td><td>0</td><td>3</td>"})
+    EXPECT_TRUE(contains(html, needle)) << needle;
   const nlohmann::json side = read_json(*dir_ / "run/eval/report.html.json");
   EXPECT_EQ(side["kind"], "run_report");
 }
