@@ -12,17 +12,19 @@ namespace {
 void check_bins(const RangeBins& b) {
   std::vector<std::string> v;
   if (!(std::isfinite(b.min_m) && std::isfinite(b.max_m) && b.min_m < b.max_m))
-    v.push_back(violation("range.max_m", b.max_m, "must be finite and > range.min_m = " + std::to_string(b.min_m)));
-  if (b.bins <= 0) v.push_back(violation("range.bins", b.bins, "must be > 0"));
+    v.push_back(
+        violation("RangeBins::max_m", b.max_m, "must be finite and > RangeBins::min_m = " + std::to_string(b.min_m)));
+  if (b.bins <= 0) v.push_back(violation("RangeBins::bins", b.bins, "must be > 0"));
   throw_violations("eval", v);
 }
 
 void check_camera(const RangeCamera& c) {
   std::vector<std::string> v;
-  if (!(std::isfinite(c.focal_px) && c.focal_px > 0)) v.push_back(violation("camera.fx", c.focal_px, "must be > 0"));
+  if (!(std::isfinite(c.focal_px) && c.focal_px > 0))
+    v.push_back(violation("RangeCamera::focal_px", c.focal_px, "must be > 0"));
   if (!(std::isfinite(c.baseline_m) && c.baseline_m > 0))
-    v.push_back(violation("camera.baseline_m", c.baseline_m, "must be > 0"));
-  if (!std::isfinite(c.doffs)) v.push_back(violation("camera.doffs", c.doffs, "must be finite"));
+    v.push_back(violation("RangeCamera::baseline_m", c.baseline_m, "must be > 0"));
+  if (!std::isfinite(c.doffs)) v.push_back(violation("RangeCamera::doffs", c.doffs, "must be finite"));
   throw_violations("eval", v);
 }
 

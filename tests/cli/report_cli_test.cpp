@@ -61,8 +61,8 @@ class ReportOnLwirRoad : public ::testing::Test {
           "--progress", "never"});
     // run.json as scripts/pipeline.sh writes it (a subset: the report reads stage names and seconds).
     write_file(run + "/run.json",
-               R"({"preset": "configs/pipelines/test.json", "sequence": ")" + manifest +
-                   R"(", "shard": null, "stages": [{"name": "disparity", "seconds": 2.0, "frames": 4, "exit_code": 0}]})");
+               R"({"preset": "configs/pipelines/test.json", "sequence": ")" + manifest + R"(", "shard": null, )" +
+                   R"("stages": [{"name": "disparity", "seconds": 2.0, "frames": 4, "exit_code": 0}]})");
     step({tool_path("noctua-evaluate"), "--manifest", manifest, "--estimates", run + "/filt", "--output",
           run + "/eval/report.json", "--run", run, "--report", run + "/eval/report.html"});
     html_ = new std::string(read_file(run + "/eval/report.html"));

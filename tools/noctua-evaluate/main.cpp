@@ -73,10 +73,10 @@ void declare(app::Tool& tool) {
   opt({"label", OptionType::kString, "", "", "Name prefixed to the summary rows of the stderr table (e.g. the matcher)"});
   opt({"tolerance", OptionType::kString, "", "",
        "Comma-separated METRIC=VALUE regression tolerances (default: every shared metric, 0)"});
-  opt({"report.range_min_m", OptionType::kDouble, 0.0, "m", "Report: nearest range of the range histograms", 0.0, 1e6});
-  opt({"report.range_max_m", OptionType::kDouble, 80.0, "m", "Report: farthest range of the range histograms", 0.0, 1e6});
-  opt({"report.range_bins", OptionType::kInt, 40, "", "Report: bins of the range histograms and accuracy plot", 1.0, 10000.0});
-  opt({"report.worst_frames", OptionType::kInt, 4, "", "Report: thumbnails of this many worst frames (by bad_<bad_threshold>)",
+  opt({"report_range_min_m", OptionType::kDouble, 0.0, "m", "Report: nearest range of the range histograms", 0.0, 1e6});
+  opt({"report_range_max_m", OptionType::kDouble, 80.0, "m", "Report: farthest range of the range histograms", 0.0, 1e6});
+  opt({"report_range_bins", OptionType::kInt, 40, "", "Report: bins of the range histograms and accuracy plot", 1.0, 10000.0});
+  opt({"report_worst_frames", OptionType::kInt, 4, "", "Report: thumbnails of this many worst frames (by bad_<bad_threshold>)",
        0.0, 1000.0});
   tool.validator([](const OptionSet& o) {
     std::vector<std::string> v;
@@ -90,9 +90,9 @@ void declare(app::Tool& tool) {
     if (!o.get_string("gt_encoding").empty())
       check([&] { io::DisparityEncoding::parse(o.get_string("gt_encoding"), "gt_encoding"); });
     check([&] { eval::parse_tolerances(tolerance_specs(o)); });
-    if (o.get_double("report.range_max_m") <= o.get_double("report.range_min_m"))
-      v.push_back("report.range_max_m = " + std::to_string(o.get_double("report.range_max_m")) +
-                  ": must be > report.range_min_m");
+    if (o.get_double("report_range_max_m") <= o.get_double("report_range_min_m"))
+      v.push_back("report_range_max_m = " + std::to_string(o.get_double("report_range_max_m")) +
+                  ": must be > report_range_min_m");
     return v;
   });
   tool.requirement([](const OptionSet& o) {
@@ -266,8 +266,8 @@ void print_table(const std::vector<Scored>& rows, const json& report, const std:
 int write_report(app::Tool& tool, const json& evaluation) {
   const OptionSet& o = tool.options();
   evaluate::ReportSettings s;
-  s.bins = {o.get_double("report.range_min_m"), o.get_double("report.range_max_m"), o.get_int("report.range_bins")};
-  s.worst_frames = o.get_int("report.worst_frames");
+  s.bins = {o.get_double("report_range_min_m"), o.get_double("report_range_max_m"), o.get_int("report_range_bins")};
+  s.worst_frames = o.get_int("report_worst_frames");
   s.bad_threshold = o.get_double("bad_threshold");
   const eval::RunReport r = evaluate::gather_run_report(o.get_string("run"), evaluation, s);
   io::write_text_atomic(o.get_string("report"), eval::render_run_report(r));
