@@ -86,6 +86,6 @@ target_compile_definitions(report_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BIN
 # Issue 10 fan-out: a local run, GNU parallel shards and a Slurm job array on a single-node
 # cluster started on loopback (slurm-wlm, munge; as root) give byte-identical outputs in
 # reproducible mode. A script test: it starts and always stops the daemons. Exit 77 = skipped
-# (not root, or the packages are missing). About 30 s.
+# (not root, or the packages are missing). About 35 s, most of it Slurm scheduling.
 add_test(NAME fanout_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools)
 set_tests_properties(fanout_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

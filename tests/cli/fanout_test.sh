@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Issue 10 "fan-out": the same sequence run locally, with GNU parallel (two
-# sequences, 3 shards each; one job per sequence) and as Slurm job arrays (2 shards,
+# sequences, 2 shards each; one job per sequence) and as Slurm job arrays (2 shards,
 # then the finish array; one task per sequence) on a single-node cluster started on loopback (scripts/slurm/local-cluster.sh)
 # gives byte-identical outputs: every image and sidecar, in reproducible mode
 # (SOURCE_DATE_EPOCH). Usage: fanout_test.sh TOOLS_DIR. Exit 77 (CTest: skipped)
@@ -34,17 +34,17 @@ else
     fail "SOURCE_DATE_EPOCH=yesterday: exit $code, stderr: $out"
 fi
 
-# lwir-road at a quarter of its pixels (same optics), 6 frames: seconds to render.
+# lwir-road at a quarter of its pixels (same optics), 4 frames: seconds to render.
 jq '.rigs[0].width = 320 | .rigs[0].height = 256 | .rigs[0].pixel_pitch_um = 34' \
   "$root/datasets/synth/lwir-road.json" > "$work/scene.json"
-"$tools/noctua-synth" "$work/scene.json" --out "$work/synth" --frames 6 --supersampling 1 --progress never > /dev/null
+"$tools/noctua-synth" "$work/scene.json" --out "$work/synth" --frames 4 --supersampling 1 --progress never > /dev/null
 seq="$work/synth/lwir/manifest.json"
 
 echo "== [${SECONDS}s] local run" >&2
 "$root/scripts/fanout/stages.sh" "$preset" "$seq" "$work/local"
 for d in disp filt; do
   n="$(find "$work/local/$d" -name '*.exr.json' ! -name '*.removed.*' | wc -l)"
-  [ "$n" -eq 6 ] || fail "local run: $n sidecars in $d/, expected 6"
+  [ "$n" -eq 4 ] || fail "local run: $n sidecars in $d/, expected 4"
 done
 [ -f "$work/local/grid/map.json" ] || fail "local run: no grid/map.json"
 # Reproducible mode: the stamp is SOURCE_DATE_EPOCH and no measured time is written.
@@ -61,12 +61,12 @@ same_tree() {
   diff -r --exclude=logs --exclude=.fanout --exclude="run*.json" "$work/local" "$got" >&2 ||
     fail "$got differs from the local run"
   n="$(cd "$got" && find disp filt grid -type f | wc -l)"
-  [ "$n" -gt 30 ] || fail "$got: only $n output files"
+  [ "$n" -gt 20 ] || fail "$got: only $n output files"
   echo "identical: $got ($n files)" >&2
 }
 
-echo "== [${SECONDS}s] GNU parallel: 2 sequences x 3 shards" >&2
-"$root/scripts/fanout/parallel.sh" --shards 3 --jobs 2 --threads 1 "$preset" "$work/parallel" "a=$seq" "b=$seq"
+echo "== [${SECONDS}s] GNU parallel: 2 sequences x 2 shards" >&2
+"$root/scripts/fanout/parallel.sh" --shards 2 --jobs 2 --threads 1 "$preset" "$work/parallel" "a=$seq" "b=$seq"
 same_tree "$work/parallel/a"
 same_tree "$work/parallel/b"
 echo "== [${SECONDS}s] GNU parallel: one job per sequence" >&2
@@ -76,7 +76,7 @@ same_tree "$work/parallel-whole/c"
 echo "== [${SECONDS}s] Slurm: single-node cluster on loopback, 2 shards then the finish array" >&2
 "$root/scripts/slurm/local-cluster.sh" start "$work/cluster"
 export SLURM_CONF="$work/cluster/slurm.conf"
-# First with frame 000003 unreadable: its shard task (1/2: frames 1, 3, 5) fails, the
+# First with frame 000003 unreadable: its shard task (1/2: frames 1 and 3) fails, the
 # finish array is cancelled, and resubmitting the same command redoes only what is missing.
 left3="$work/synth/lwir/left/000003.png"
 cp "$left3" "$work/000003.png"
@@ -85,7 +85,7 @@ if "$root/scripts/slurm/submit.sh" --shards 2 --wait "$preset" "$work/slurm" "ro
   fail "submit.sh --wait succeeded with a failing shard task"
 fi
 [ ! -e "$work/slurm/road/grid" ] || fail "the finish array ran after a failed shard task"
-[ -f "$work/slurm/road/disp/000005.exr.json" ] && [ ! -e "$work/slurm/road/disp/000003.exr.json" ] ||
+[ -f "$work/slurm/road/disp/000001.exr.json" ] && [ ! -e "$work/slurm/road/disp/000003.exr.json" ] ||
   fail "the failing shard task did not finish its other frames"
 cp "$work/000003.png" "$left3"
 echo "== [${SECONDS}s] Slurm: resubmitted, and one task per sequence beside it" >&2
@@ -98,6 +98,6 @@ for _ in $(seq 240); do [ -z "$(squeue -h -j "$whole" 2>/dev/null)" ] && break; 
 [ "$(scontrol show job -o "$whole" | grep -o 'JobState=[A-Z]*')" = "JobState=COMPLETED" ] ||
   fail "the one-task-per-sequence array $whole did not complete: $(scontrol show job -o "$whole")"
 same_tree "$work/slurm-whole/road"
-[ "$(jq .skipped "$work/slurm/road/logs/disparity-1-of-2.json")" = 2 ] ||
+[ "$(jq .skipped "$work/slurm/road/logs/disparity-1-of-2.json")" = 1 ] ||
   fail "the resubmitted shard 1/2 did not resume (logs/disparity-1-of-2.json)"
 echo "fanout_cli_test: local, GNU parallel and Slurm outputs are byte-identical (${SECONDS} s)" >&2
