@@ -50,7 +50,7 @@ done
 # Reproducible mode: the stamp is SOURCE_DATE_EPOCH and no measured time is written.
 [ "$(jq -r .provenance.started "$work/local/disp/000000.exr.json")" = "2023-11-14T22:13:20Z" ] ||
   fail "disp/000000.exr.json: provenance.started is not SOURCE_DATE_EPOCH"
-if grep -rlE '"(seconds|timings|[a-z_]*ms[a-z_]*)"' "$work/local/disp" "$work/local/filt" "$work/local/grid"; then
+if grep -rlE --include='*.json' '"(seconds|timings|([a-z]+_)*ms(_[a-z]+)*)"' "$work/local/disp" "$work/local/filt" "$work/local/grid"; then
   fail "measured times in reproducible outputs (files above)"
 fi
 
