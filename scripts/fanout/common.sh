@@ -29,7 +29,7 @@ fanout_table() {
       [ -f "${word#@}" ] || fanout_die "${word#@}: sequence list not found"
       while IFS= read -r line || [ -n "$line" ]; do
         line="${line%%#*}"
-        line="$(echo "$line" | xargs)"
+        line="${line#"${line%%[![:space:]]*}"}" line="${line%"${line##*[![:space:]]}"}"  # trim
         [ -n "$line" ] && words+=("$line")
       done < "${word#@}"
     else
