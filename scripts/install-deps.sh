@@ -25,6 +25,7 @@ PACKAGES=(
   libjpeg-dev              # noctua-capture: V4L2 motion JPEG frames
   aravis-tools             # arv-fake-gv-camera-0.8: the capture tests' GigE Vision cameras
   iproute2                 # ip: the capture tests give each fake camera its own loopback address
+  jq                       # scripts/pipeline.sh: reads presets and manifests, writes run.json
 )
 
 missing=()

@@ -78,3 +78,10 @@ noctua_add_test(capture_aravis_cli_test SOURCES capture_aravis_cli_test.cpp
 add_dependencies(capture_aravis_cli_test noctua-capture noctua-rectify noctua-disparity)
 target_include_directories(capture_aravis_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(capture_aravis_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# scripts/pipeline.sh (issue 10) on a 4-frame lwir-road rendering: the whole preset three
+# times, a shard and a failing stage (about a minute on the loaded machine): slow.
+noctua_add_test(pipeline_cli_test SOURCES pipeline_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)
+add_dependencies(pipeline_cli_test noctua-synth noctua-rectify noctua-disparity noctua-filter noctua-grid noctua-detect
+                 noctua-evaluate)
+target_compile_definitions(pipeline_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
+                           NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
