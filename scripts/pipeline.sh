@@ -17,6 +17,8 @@
 #   --stages  run only these stages (inputs are the files earlier runs left in OUTDIR)
 # Tools come from $NOCTUA_BIN (default build/tools). Needs bash 5 and jq.
 set -euo pipefail
+# $EPOCHREALTIME and awk's seconds use the locale's radix: run.json needs a point.
+export LC_NUMERIC=C
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${NOCTUA_BIN:-$root/build/tools}"
 all_stages=(rectify disparity filter grid detect evaluate)
@@ -237,24 +239,28 @@ fi
 if is_selected evaluate; then
   if [ "$shard_n" -gt 1 ]; then
     skip evaluate "" "scores the whole sequence: only with --shard 0/1"
-  elif [ "$has_gt" != true ]; then
-    skip evaluate "" "no ground truth in $sequence"
   else
     mapfile -t cfg < <(with_config evaluate)
-    # Evaluate recomputes (seconds for a sequence) rather than resuming: it has no per-frame outputs to skip.
-    # The filtered disparity (with what each filter removed) is the report; the raw one is scored beside it.
-    report=()
-    if "$bin/noctua-evaluate" --help 2>/dev/null | grep -q -- '--report'; then
-      report=(--report "$out/eval/report.html")
+    if [ "$has_gt" = true ]; then
+      # Evaluate recomputes (seconds for a sequence) rather than resuming: it has no per-frame outputs to skip.
+      # The filtered disparity (with what each filter removed) is the run's report.json; the raw one is scored beside it.
+      mkdir -p "$out/eval"
+      run_stage evaluate disparity "$out/eval/disparity.json" "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
+        --estimates "$out/disp" --output "$out/eval/disparity.json" "${common[@]}"
+      run_stage evaluate filter "$out/eval/report.json" "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
+        --estimates "$out/filt" --removals --error-maps "$out/eval/errors" --output "$out/eval/report.json" "${common[@]}"
     else
-      echo "pipeline: this noctua-evaluate has no --report: eval/report.html not written" >&2
+      skip evaluate "" "no ground truth in $sequence"
     fi
-    mkdir -p "$out/eval"
-    run_stage evaluate disparity "$out/eval/disparity.json" "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
-      --estimates "$out/disp" --output "$out/eval/disparity.json" "${common[@]}"
-    run_stage evaluate filter "$out/eval/report.json" "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
-      --estimates "$out/filt" --removals --error-maps "$out/eval/errors" --output "$out/eval/report.json" \
-      "${report[@]}" "${common[@]}"
+    # The HTML report describes the whole run directory (run.json, sidecars, eval/report.json when there is one),
+    # so it comes last. Only with a noctua-evaluate that has --report.
+    if "$bin/noctua-evaluate" --help 2>/dev/null | grep -q -- '--report'; then
+      mkdir -p "$out/eval"
+      run_stage evaluate report "" "$bin/noctua-evaluate" "${cfg[@]}" --run "$out" --report "$out/eval/report.html" \
+        "${common[@]}"
+    else
+      skip evaluate report "this noctua-evaluate has no --report: eval/report.html not written"
+    fi
   fi
 fi
 echo "pipeline: done: $run_json" >&2
