@@ -11,48 +11,10 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$root/runs/kit-0023}"
 bin="${2:-$root/build}/tools"
-data="${NOCTUA_DATA:-$root/../shared/datasets}"
-seq="$data/sequences/kit-2010_03_09_drive_0023/2010_03_09_drive_0023_Images"
-[ -f "$seq/insdata.txt" ] || { echo "kit-costmap: $seq/insdata.txt not found (set NOCTUA_DATA)" >&2; exit 2; }
-mkdir -p "$out/rect/left" "$out/rect/right"
 
-# Camera model of the rectified images (calib.txt, P1_roi / P2_roi): f = 645.2401,
-# cx = 635.9587, cy = 194.1291, baseline = 368.2632 / f = 0.5707 m.
-camera='{"camera": {"width": 1344, "height": 372, "fx": 645.2401, "fy": 645.2401, "cx": 635.9587, "cy": 194.1291, "baseline_m": 0.570738, "doffs": 0, "level": 0}, "source": "kit calib.txt P1_roi/P2_roi"}'
-
-# 1. The manifest: frame i = I1/I2_<i> and line i of insdata.txt (its time
-# stamp, ns, is the frame's t). The shared folder is read-only to us, so the
-# images are linked into OUT_DIR/rect with the sidecar (camera block) that
-# noctua-rectify would have written beside a rectified image.
-{
-  printf '{"version": 1, "note": "KIT 2010_03_09_drive_0023 via scripts/kit-costmap.sh", "frames": [\n'
-  i=0
-  while read -r ns _; do
-    id=$(printf '%06d' "$i")
-    for side in left:I1 right:I2; do
-      dir="${side%%:*}" cam="${side#*:}"
-      ln -sfn "$seq/${cam}_$id.png" "$out/rect/$dir/$id.png"
-      printf '%s\n' "$camera" > "$out/rect/$dir/$id.png.json"
-    done
-    [ "$i" -gt 0 ] && printf ',\n'
-    printf '  {"id": "%s", "t": %s.%s, "left": "rect/left/%s.png", "right": "rect/right/%s.png"}' \
-      "$id" "${ns:0:${#ns}-9}" "${ns: -9}" "$id" "$id"
-    i=$((i + 1))
-  done < "$seq/insdata.txt"
-  printf '\n]}\n'
-} > "$out/manifest.json"
-
-# 2. Poses. The INS yaw column is the heading up to frame 96 and jumps by
-# +118 degrees from frame 97 on (and the second angle column is no pitch), so
-# heading and pitch come from the direction of travel (docs/noctua-grid.md).
-# Mount: the camera 1.58 m above the road (the INS position taken as the point
-# on the road below it) and pitched 5.2 degrees down from it: a plane fitted to
-# the road 5-15 m ahead in the point clouds of frames 10, 60 and 100 gives
-# 1.576 / 1.573 / 1.588 m and 5.35 / 5.10 / 5.15 degrees (docs/noctua-grid.md).
-# Its forward/lateral offset from the INS is unknown and left 0.
+# 1. The manifest, the linked pairs and 2. the poses (camera 1.58 m above the road).
+"$root/scripts/kit-sequence.sh" "$out" "${2:-$root/build}"
 cam_h=1.58
-"$bin/noctua-grid" ins-to-tum "$seq/insdata.txt" --out "$out/poses.tum" --overwrite \
-  --set ins.attitude=travel --set ins.mount_z_m=$cam_h --set ins.mount_pitch_deg=5.2 > "$out/poses-summary.json"
 
 # 3. Disparity and 4. the default filter chain.
 "$bin/noctua-disparity" --config "$root/configs/zed-sgbm.json" --manifest "$out/manifest.json" --out "$out/disp" \
