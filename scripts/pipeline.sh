@@ -23,9 +23,9 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${NOCTUA_BIN:-$root/build/tools}"
 all_stages=(rectify disparity filter grid detect evaluate)
 
-usage() {
+usage() {  # exit code: 0 for --help, 2 for a wrong command line
   sed -n '/^# Usage:/,/^# Tools come/p' "$0" | sed 's/^# \{0,1\}//' >&2
-  exit 2
+  exit "$1"
 }
 # Usage and configuration errors: one line, exit 2 (the tools' convention).
 die() { echo "pipeline: $*" >&2; exit 2; }
@@ -37,12 +37,12 @@ while [ $# -gt 0 ]; do
     --stages) [ $# -ge 2 ] || die "--stages needs a list"; stages_arg="$2"; shift 2 ;;
     --threads) [ $# -ge 2 ] || die "--threads needs N"; threads="$2"; shift 2 ;;
     --calibration) [ $# -ge 2 ] || die "--calibration needs a file"; calibration="$2"; shift 2 ;;
-    -h|--help) usage ;;
+    -h|--help) usage 0 ;;
     -*) die "unknown option $1 (one of --shard, --stages, --threads, --calibration)" ;;
     *) positional+=("$1"); shift ;;
   esac
 done
-[ ${#positional[@]} -eq 3 ] || usage
+[ ${#positional[@]} -eq 3 ] || usage 2
 preset="$(realpath -m "${positional[0]}")" sequence="$(realpath -m "${positional[1]}")" out="$(realpath -m "${positional[2]}")"
 command -v jq >/dev/null || die "jq not found (scripts/install-deps.sh installs it)"
 
