@@ -123,8 +123,20 @@ grid_poses=()
 [ -f "$seq_dir/poses.tum" ] && grid_poses=(--poses "$seq_dir/poses.tum")
 has_gt="$(jq '[.frames[] | select(.gt)] | length > 0' "$sequence")"
 
-common=(--resume --progress never)
-[ -n "$threads" ] && common+=(--threads "$threads")
+run_flags=(--progress never)
+[ -n "$threads" ] && run_flags+=(--threads "$threads")
+common=(--resume "${run_flags[@]}")
+# The maps and the tracker integrate every frame, and a tool's --resume compares options,
+# not inputs: once this run has recomputed filtered frames they are rebuilt (--overwrite).
+# Otherwise a map resumes when up to date and is rebuilt when its options changed
+# (noctua-grid refuses a map with other options under --resume alone).
+filt_changed=false
+recomputed() {  # did stage $1 just redo frames?
+  jq -e --arg n "$1" 'any(.[]; .name == $n and .exit_code == 0 and .resumed != .frames)' <<< "$stages_json" >/dev/null
+}
+whole_sequence_flags() {
+  if [ "$filt_changed" = true ]; then printf '%s\n' --overwrite; else printf '%s\n' --resume "$@"; fi
+}
 with_config() { [ -n "${config[$1]}" ] && printf '%s\n' --config "${config[$1]}"; return 0; }
 
 # --- run.json -------------------------------------------------------------------
@@ -204,12 +216,14 @@ if is_selected disparity; then
   mapfile -t cfg < <(with_config disparity)
   run_stage disparity "" "" "$bin/noctua-disparity" "${cfg[@]}" --manifest "$manifest" --out "$out/disp" \
     "${common[@]}" "${stage_shard[@]}"
+  recomputed disparity && filt_changed=true
 fi
 
 if is_selected filter; then
   mapfile -t cfg < <(with_config filter)
   run_stage filter "" "" "$bin/noctua-filter" "${cfg[@]}" --input "$out/disp" --manifest "$manifest" --out "$out/filt" \
     "${common[@]}" "${stage_shard[@]}"
+  recomputed filter && filt_changed=true
 fi
 
 if is_selected grid; then
@@ -220,8 +234,9 @@ if is_selected grid; then
     [ "$m" = occupancy ] && poses=("${grid_poses[@]}")
     [ "$m" = occupancy ] || dir="$out/grid/$m"
     mapfile -t cfg < <(with_config "grid.$m")
+    mapfile -t flags < <(whole_sequence_flags --overwrite)
     run_stage grid "$m" "" "$bin/noctua-grid" "$m" "${cfg[@]}" --manifest "$manifest" "${poses[@]}" --input "$out/filt" \
-      --out "$dir" "${common[@]}"
+      --out "$dir" "${flags[@]}" "${run_flags[@]}"
   done
 fi
 
@@ -231,8 +246,10 @@ if is_selected detect; then
   if [ "$shard_n" -gt 1 ] && [ "$tracking" != false ]; then
     skip detect "" "its obstacle tracking needs the whole sequence: only with --shard 0/1 (or obstacles = false)"
   else
+    # Per frame, noctua-detect redoes the frames whose options changed by itself (--resume).
+    mapfile -t flags < <(whole_sequence_flags)
     run_stage detect "" "" "$bin/noctua-detect" "${cfg[@]}" --input "$out/filt" --manifest "$manifest" --out "$out/detect" \
-      "${common[@]}" "${stage_shard[@]}"
+      "${flags[@]}" "${run_flags[@]}" "${stage_shard[@]}"
   fi
 fi
 

@@ -102,7 +102,9 @@ TEST_F(Pipeline, EveryStageWritesItsOutputsAndRunJson) {
     EXPECT_EQ((*s)["frames"], kFrames) << name << " " << step;
     EXPECT_TRUE((*s)["command"].is_array() && (*s)["command"].size() > 3) << name;
     EXPECT_TRUE(contains((*s)["command"][0].get<std::string>(), "noctua-")) << name;
-    EXPECT_TRUE((*s)["command"].dump().find("--resume") != std::string::npos) << name;
+    // Per-frame stages resume; the maps and the tracker are rebuilt after new filtered frames (all, in a first run).
+    const bool whole = name == "grid" || name == "detect";
+    EXPECT_TRUE(contains((*s)["command"].dump(), whole ? "\"--overwrite\"" : "\"--resume\"")) << name;
     EXPECT_TRUE((*s)["started"].is_string() && (*s)["seconds"].is_number()) << name;
     EXPECT_TRUE(exists((*s)["log"].get<std::string>())) << name;
   }
@@ -136,6 +138,34 @@ TEST_F(Pipeline, SecondRunResumesEveryStage) {
     EXPECT_EQ((*stage(j, "grid", step))["frames"], kFrames) << step;
   }
   EXPECT_TRUE(contains(again.err, "[3/6] filter: 4 frames (4 resumed), ")) << again.err;
+}
+
+TEST_F(Pipeline, ChangedMapOptionsRebuildTheMapOnly) {
+  ASSERT_EQ(first_.exit_code, 0) << first_.describe();
+  const std::string run = *dir_ / "run";
+  // The preset with another band for the occupancy map (its tool config in the test's directory).
+  nlohmann::json occupancy = read_json(kRoot + "/configs/pipelines/lwir-occupancy.json");
+  occupancy["projection"]["z_min"] = 0.4;
+  write_file(*dir_ / "occupancy-0.4.json", occupancy.dump());
+  nlohmann::json preset = read_json(kRoot + "/configs/pipelines/lwir.json");
+  for (const char* k : {"disparity", "filter", "detect"}) preset[k] = kRoot + "/configs/pipelines/" + preset[k].get<std::string>();
+  preset["grid"]["occupancy"] = "occupancy-0.4.json";
+  write_file(*dir_ / "lwir-0.4.json", preset.dump());
+  const auto before = started(run);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  const RunResult r = pipeline({*dir_ / "lwir-0.4.json", *dir_ / "synth/lwir", run});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  const auto after = started(run);
+  for (const auto& [file, t] : before)
+    if (file == "grid/map.json")
+      EXPECT_NE(after.at(file), t) << file;  // rebuilt: noctua-grid refuses a stale map under --resume alone
+    else
+      EXPECT_EQ(after.at(file), t) << file;
+  EXPECT_EQ(read_json(run + "/grid/map.json")["provenance"]["options"]["projection"]["z_min"], 0.4);
+  // Back to the bundled preset (the other tests share this run): the map is rebuilt again.
+  const RunResult back = pipeline({kRoot + "/configs/pipelines/lwir.json", *dir_ / "synth/lwir", run});
+  ASSERT_EQ(back.exit_code, 0) << back.describe();
+  EXPECT_EQ(read_json(run + "/grid/map.json")["provenance"]["options"]["projection"]["z_min"], 0.3);
 }
 
 TEST_F(Pipeline, FailingStageNamesItsCommandAndLogAndKeepsEarlierOutputs) {
