@@ -1,6 +1,7 @@
 // scripts/pipeline.sh (issue 10) on a 4-frame noctua-synth lwir-road sequence with
 // configs/pipelines/lwir.json: every stage's outputs and run.json; a second run
-// recomputes nothing (the per-frame sidecars keep their "started"); a stage that
+// recomputes nothing (the per-frame sidecars keep their "started"); other map options
+// rebuild the map and nothing else; a stage that
 // fails (a broken config in the preset) ends in one line naming the stage, its
 // command and its log, and the earlier stages' outputs stay; shards; usage errors.
 #include <gtest/gtest.h>
