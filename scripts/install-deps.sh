@@ -30,7 +30,7 @@ PACKAGES=(
   parallel                 # GNU parallel: scripts/fanout/parallel.sh
   slurm-wlm                # slurmctld + slurmd + sbatch: the test's single-node cluster on loopback
   munge                    # Slurm's authentication daemon (munged, mungekey)
-  jq                       # JSON in the fan-out scripts (presets)
+  jq                       # JSON in scripts/pipeline.sh and the fan-out scripts (presets, run.json)
 )
 
 missing=()

@@ -89,3 +89,10 @@ target_compile_definitions(report_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BIN
 # (not root, or the packages are missing). About 35 s, most of it Slurm scheduling.
 add_test(NAME fanout_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools)
 set_tests_properties(fanout_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# scripts/pipeline.sh (issue 10) on a 4-frame lwir-road rendering: the whole preset three
+# times, a shard and a failing stage (about a minute on the loaded machine): slow.
+noctua_add_test(pipeline_cli_test SOURCES pipeline_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)
+add_dependencies(pipeline_cli_test noctua-synth noctua-rectify noctua-disparity noctua-filter noctua-grid noctua-detect
+                 noctua-evaluate)
+target_compile_definitions(pipeline_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
+                           NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
