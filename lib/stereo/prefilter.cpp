@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <limits>
 #include <sstream>
+#include <vector>
 
-#include <opencv2/imgproc.hpp>
 
 #include "core/error.hpp"
 
@@ -108,28 +108,54 @@ std::vector<size_t> histogram(const cv::Mat& g) {
   return hist;
 }
 
-// Exact box sums of `g` with replicated borders: an integral image (CV_64F holds the
-// integer sums exactly, far below 2^53) of `g` padded by `pad` on every side.
+// Exact sums over the box x box windows centred on every pixel of `g`, with
+// replicated borders: running column sums down the rows, then running sums of
+// them along each row. Integers throughout (a 255 x 255 box of 16-bit pixels
+// sums to under 2^32), so they equal the integral-image sums exactly; buffers
+// are reused per thread (fresh pages cost more than the pass on a VM).
 class BoxSums {
  public:
-  BoxSums(const cv::Mat& g, int pad) : pad_(pad) {
-    cv::Mat padded;
-    cv::copyMakeBorder(g, padded, pad, pad, pad, pad, cv::BORDER_REPLICATE);
-    cv::integral(padded, ii_, CV_64F);
+  // slot: which of the thread's two buffers holds the sums (dob keeps two at once).
+  BoxSums(const cv::Mat& g, int box, int slot) : box_(box), cols_(g.cols), sums_(buffer(slot)) {
+    if (g.depth() == CV_8U) fill<uint8_t>(g);
+    else fill<uint16_t>(g);
   }
-  // Sum over the box x box window centred on (x, y) of the unpadded image.
-  int64_t sum(int y, int x, int box) const {
-    const int h = box / 2;
-    const int y0 = y + pad_ - h, y1 = y + pad_ + h + 1;
-    const int x0 = x + pad_ - h, x1 = x + pad_ + h + 1;
-    const double* a = ii_.ptr<double>(y0);
-    const double* b = ii_.ptr<double>(y1);
-    return static_cast<int64_t>(b[x1] - b[x0] - a[x1] + a[x0]);
-  }
+  // Sum over the box x box window centred on (x, y).
+  int64_t sum(int y, int x) const { return int64_t(sums_[size_t(y) * size_t(cols_) + size_t(x)]); }
 
  private:
-  int pad_;
-  cv::Mat ii_;
+  static std::vector<uint32_t>& buffer(int slot) {
+    thread_local std::vector<uint32_t> b[2];
+    return b[slot];
+  }
+  template <class T>
+  void fill(const cv::Mat& g) {
+    const int W = g.cols, H = g.rows, h = box_ / 2;
+    thread_local std::vector<uint32_t> col;
+    col.assign(size_t(W), 0);
+    std::vector<uint32_t>& out = sums_;
+    out.resize(size_t(W) * size_t(H));
+    auto row = [&](int y) { return g.ptr<T>(std::clamp(y, 0, H - 1)); };
+    for (int dy = -h; dy <= h; ++dy) {
+      const T* r = row(dy);
+      for (int x = 0; x < W; ++x) col[size_t(x)] += r[x];
+    }
+    for (int y = 0; y < H; ++y) {
+      if (y > 0) {  // the window moves down a row: add the entering row, drop the leaving one
+        const T* in = row(y + h);
+        const T* gone = row(y - h - 1);
+        for (int x = 0; x < W; ++x) col[size_t(x)] += uint32_t(in[x]) - uint32_t(gone[x]);
+      }
+      auto c = [&](int x) { return col[size_t(std::clamp(x, 0, W - 1))]; };
+      uint32_t acc = 0;
+      for (int dx = -h; dx <= h; ++dx) acc += c(dx);
+      uint32_t* o = out.data() + size_t(y) * size_t(W);
+      o[0] = acc;
+      for (int x = 1; x < W; ++x) acc += c(x + h) - c(x - h - 1), o[x] = acc;
+    }
+  }
+  int box_, cols_;
+  std::vector<uint32_t>& sums_;
 };
 
 // out = mid + response(box sums, pixel), saturated; `response` returns the signed
@@ -184,9 +210,9 @@ cv::Mat band_pass(const cv::Mat& gray, int box) {
   std::vector<std::string> v;
   check_box(v, std::string(kPrefilterPrefix) + "bandpass.box", box, 3);
   throw_violations("prefilter", v);
-  const BoxSums sums(gray, box / 2);
+  const BoxSums sums(gray, box, 0);
   const int64_t n = int64_t(box) * box;
-  return offset_image(gray, [&](int y, int x, int64_t p) { return div_round(n * p - sums.sum(y, x, box), n); });
+  return offset_image(gray, [&](int y, int x, int64_t p) { return div_round(n * p - sums.sum(y, x), n); });
 }
 
 cv::Mat dob_log(const cv::Mat& gray, int small_box, int large_box, double gain) {
@@ -194,12 +220,12 @@ cv::Mat dob_log(const cv::Mat& gray, int small_box, int large_box, double gain) 
   std::vector<std::string> v;
   check_dob(v, kPrefilterPrefix, small_box, large_box, gain);
   throw_violations("prefilter", v);
-  const BoxSums sums(gray, large_box / 2);
+  const BoxSums small_sums(gray, small_box, 0), large_sums(gray, large_box, 1);
   const int64_t ns = int64_t(small_box) * small_box, nl = int64_t(large_box) * large_box;
   const double scale = gain / static_cast<double>(ns * nl);
   return offset_image(gray, [&](int y, int x, int64_t) {
     // Exact integer numerator: a constant image (or a constant offset) cancels to 0.
-    const int64_t d = sums.sum(y, x, small_box) * nl - sums.sum(y, x, large_box) * ns;
+    const int64_t d = small_sums.sum(y, x) * nl - large_sums.sum(y, x) * ns;
     return static_cast<int64_t>(std::floor(static_cast<double>(d) * scale + 0.5));
   });
 }
@@ -210,7 +236,18 @@ cv::Mat gamma_correct(const cv::Mat& gray, double gamma) {
   check_gamma(v, kPrefilterPrefix, gamma);
   throw_violations("prefilter", v);
   const double m = max_of(gray);
-  return lut_of(gray, [&](int x) { return static_cast<int>(std::floor(m * std::pow(x / m, gamma) + 0.5)); });
+  auto f = [&](int x) { return static_cast<int>(std::floor(m * std::pow(x / m, gamma) + 0.5)); };
+  if (gray.depth() == CV_8U) return lut_of(gray, f);
+  // The 16-bit table takes 65536 pow() calls, several times the cost of applying
+  // it to a 320 x 256 frame: each thread keeps the last one it built.
+  thread_local double cached_gamma = std::numeric_limits<double>::quiet_NaN();
+  thread_local std::vector<uint16_t> lut;
+  if (!(cached_gamma == gamma)) {
+    lut.resize(size_t(m) + 1);
+    for (int v = 0; v <= int(m); ++v) lut[size_t(v)] = static_cast<uint16_t>(f(v));
+    cached_gamma = gamma;
+  }
+  return apply_lut(gray, lut);
 }
 
 const std::vector<PrefilterStep>& prefilter_steps() {
