@@ -1,7 +1,10 @@
 #include "filter/streamer.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "core/parallel.hpp"
 #include "filter/blob.hpp"
@@ -9,37 +12,53 @@
 namespace noctua::filter {
 namespace {
 
-// Which sides of pixel i of a line (n pixels, `stride` apart) hold a neighbour
-// in front of it (bits 0/1: before/after) and behind it (bits 2/3).
-// large (stride mstride): nonzero where a pixel's region is large enough to be a
-// foreground; nullptr: every pixel is.
-unsigned sides(const float* line, const uint8_t* large, int n, size_t stride, size_t mstride, int i,
-               const StreamerOptions& o, int reach) {
-  const float d = line[size_t(i) * stride];
-  // The step a pixel at distance k must exceed to lie in front of / behind p.
-  auto margin = [&](int k) { return static_cast<float>(o.min_step_px + o.slope_px * k); };
-  unsigned s = 0;
-  for (int k = 1; k <= reach; ++k) {
-    for (int side = 0; side < 2; ++side) {
-      const int j = side == 0 ? i - k : i + k;
-      if (j < 0 || j >= n) continue;
-      const float e = line[size_t(j) * stride];  // NaN: neither comparison holds
-      // In front: j and the support_px - 1 pixels beyond it (away from p), each
-      // by the margin at its own distance. With one fixed margin a plateau of
-      // the matcher's staircase on slanted ground (flat for about a window
-      // height, then a step of a few px) would pass as a foreground; the
-      // growing margin uses a small step up within a few pixels, while an
-      // object's larger step stays ahead of it.
-      bool front = e > d + margin(k) && (!large || large[size_t(j) * mstride]);
-      for (int m = 1; front && m < o.support_px; ++m) {
-        const int jj = side == 0 ? j - m : j + m;
-        front = jj >= 0 && jj < n && line[size_t(jj) * stride] > d + margin(k + m);
-      }
-      s |= (front ? 1u : 0u) << side;
-      s |= (e < d - margin(k) ? 4u : 0u) << side;
+// The neighbours at distance t of the pixels x in [lo, hi) of a row, on one side
+// of one direction (the other pixels have none there): p[x - lo] is pixel x's
+// neighbour, lp[x - lo] its large-region flag (nullptr: every neighbour counts).
+struct Neighbours {
+  const float* p = nullptr;
+  const uint8_t* lp = nullptr;
+  int lo = 0, hi = 0;
+};
+
+constexpr int kMaxDistance = 64 + 64 - 1;  // reach + support_px - 1 at their largest (streamer.hpp)
+
+// sides() of the rule in streamer.hpp for one side of one direction and a whole
+// row at once, so that the comparisons vectorise: front[x] |= 1 when a large
+// enough neighbour at a distance k <= reach lies in front of pixel x (with the
+// support_px - 1 pixels beyond it), behind[x] |= 1 when one lies behind it
+// (nullptr: the rule needs no behind flags). nb[t] are the neighbours at distance
+// t = 1 .. reach + support_px - 1. Distances run downwards, run[x] counting how
+// many consecutive neighbours from distance t outwards lie in front of x, each by
+// the margin at its own distance: the one at k is in front with its support when
+// run[x] >= support_px at t = k. The float sums and comparisons are those of the
+// pixel-by-pixel rule, so the result is identical, for the AVX2 build too (IEEE
+// adds and compares, twice the lanes).
+__attribute__((target_clones("avx2", "default"))) void scan_side(const float* d, int W, int reach,
+                                                                const StreamerOptions& o, const Neighbours* nb,
+                                                                int32_t* run, int32_t* front, int32_t* behind) {
+  const int s = o.support_px;
+  std::fill(run, run + W, 0);
+  for (int t = reach + s - 1; t >= 1; --t) {
+    const Neighbours& n = nb[t];
+    const float m = static_cast<float>(o.min_step_px + o.slope_px * t);
+    const int lo = n.lo, len = std::max(0, n.hi - n.lo);
+    std::fill(run, run + lo, 0);
+    std::fill(run + lo + len, run + W, 0);
+    int32_t* r = run + lo;
+    const float* dd = d + lo;
+    for (int i = 0; i < len; ++i) r[i] = n.p[i] > dd[i] + m ? r[i] + 1 : 0;  // NaN on either side: not in front
+    if (t > reach) continue;
+    int32_t* fr = front + lo;
+    if (n.lp)
+      for (int i = 0; i < len; ++i) fr[i] |= (r[i] >= s) & (n.lp[i] != 0);
+    else
+      for (int i = 0; i < len; ++i) fr[i] |= r[i] >= s;
+    if (behind) {
+      int32_t* bh = behind + lo;
+      for (int i = 0; i < len; ++i) bh[i] |= n.p[i] < dd[i] - m;
     }
   }
-  return s;
 }
 
 bool removed(unsigned s, bool far_side) {
@@ -57,23 +76,41 @@ void remove_streamers(cv::Mat& disp, const StreamerOptions& o) {
   // The workers must read this thread's buffers, not their own thread_locals.
   const cv::Mat& in = copy;
   const cv::Mat& large = large_regions;
-  const size_t mask_stride = regions ? large.step1() : 0;
   const int W = in.cols, H = in.rows;
-  const size_t row_stride = in.step1();
   const bool far_side = o.rule == "far_side";
   constexpr int kRows = 16;
   parallel_for_each_index((H + kRows - 1) / kRows, [&](size_t blk) {
+    // Per worker, one row at a time: the run counts and the flags, front before /
+    // after and behind before / after, along the row (0..3) and the column (4..7).
+    thread_local std::vector<int32_t> run, flags;
+    run.resize(size_t(W));
+    Neighbours nb[4][kMaxDistance + 1];
     for (int y = int(blk) * kRows; y < std::min(H, int(blk + 1) * kRows); ++y) {
-      float* out = disp.ptr<float>(y);
       const float* row = in.ptr<float>(y);
       const uint8_t* mrow = regions ? large.ptr<uint8_t>(y) : nullptr;
-      const uint8_t* mcol = regions ? large.ptr<uint8_t>(0) : nullptr;
+      for (int t = 1; t <= std::max(o.reach_x, o.reach_y) + o.support_px - 1; ++t) {
+        const int tx = std::min(t, W);
+        nb[0][t] = {row, mrow, tx, W};                                       // row[x - t]
+        nb[1][t] = {row + tx, mrow ? mrow + tx : nullptr, 0, W - tx};        // row[x + t]
+        for (int side = 0; side < 2; ++side) {
+          const int yy = side == 0 ? y - t : y + t;
+          nb[2 + side][t] = yy < 0 || yy >= H ? Neighbours{}
+                                              : Neighbours{in.ptr<float>(yy), regions ? large.ptr<uint8_t>(yy) : nullptr, 0, W};
+        }
+      }
+      flags.assign(size_t(8) * W, 0);
+      int32_t* f[8];
+      for (int k = 0; k < 8; ++k) f[k] = flags.data() + size_t(k) * W;
+      for (int dir = 0; dir < 2; ++dir)
+        for (int side = 0; side < 2; ++side)
+          scan_side(row, W, dir == 0 ? o.reach_x : o.reach_y, o, nb[2 * dir + side], run.data(), f[4 * dir + side],
+                    far_side ? nullptr : f[4 * dir + 2 + side]);
+      float* out = disp.ptr<float>(y);
       for (int x = 0; x < W; ++x) {
         if (!std::isfinite(row[x])) continue;
-        if (removed(sides(row, mrow, W, 1, 1, x, o, o.reach_x), far_side) ||
-            removed(sides(in.ptr<float>(0) + x, mcol ? mcol + x : nullptr, H, row_stride, mask_stride, y, o, o.reach_y),
-                    far_side))
-          out[x] = std::numeric_limits<float>::quiet_NaN();
+        const unsigned along_row = unsigned(f[0][x] | f[1][x] << 1 | f[2][x] << 2 | f[3][x] << 3);
+        const unsigned along_col = unsigned(f[4][x] | f[5][x] << 1 | f[6][x] << 2 | f[7][x] << 3);
+        if (removed(along_row, far_side) || removed(along_col, far_side)) out[x] = std::numeric_limits<float>::quiet_NaN();
       }
     }
   });

@@ -185,5 +185,70 @@ TEST(Streamer, SpecklesInFrontRemoveNothingWithARegionMinimum) {
   EXPECT_EQ(std::memcmp(one.data, two.data, one.total() * one.elemSize()), 0);  // bitwise (NaN included)
 }
 
+// The rule of streamer.hpp pixel by pixel, as written there: the reference for
+// remove_streamers, which evaluates it a row at a time.
+cv::Mat reference_streamers(const cv::Mat& in, const cv::Mat& large, const StreamerOptions& o) {
+  cv::Mat out = in.clone();
+  auto at = [&](int y, int x) { return in.at<float>(y, x); };
+  for (int y = 0; y < in.rows; ++y)
+    for (int x = 0; x < in.cols; ++x) {
+      const float d = at(y, x);
+      if (!std::isfinite(d)) continue;
+      bool removed = false;
+      for (int dir = 0; dir < 2; ++dir) {  // along the row, along the column
+        const int reach = dir == 0 ? o.reach_x : o.reach_y, n = dir == 0 ? in.cols : in.rows, i = dir == 0 ? x : y;
+        auto value = [&](int j) { return dir == 0 ? at(y, j) : at(j, x); };
+        auto big = [&](int j) { return large.empty() || (dir == 0 ? large.at<uint8_t>(y, j) : large.at<uint8_t>(j, x)); };
+        bool front[2] = {false, false}, behind[2] = {false, false};
+        for (int k = 1; k <= reach; ++k)
+          for (int side = 0; side < 2; ++side) {
+            const int step = side == 0 ? -1 : 1, j = i + step * k;
+            if (j < 0 || j >= n) continue;
+            auto margin = [&](int dist) { return static_cast<float>(o.min_step_px + o.slope_px * dist); };
+            bool f = value(j) > d + margin(k) && big(j);
+            for (int m = 1; f && m < o.support_px; ++m) {
+              const int jj = j + step * m;
+              f = jj >= 0 && jj < n && value(jj) > d + margin(k + m);
+            }
+            front[side] = front[side] || f;
+            behind[side] = behind[side] || value(j) < d - margin(k);
+          }
+        removed = removed || (o.rule == "far_side" ? front[0] || front[1]
+                                                   : (front[0] && behind[1]) || (front[1] && behind[0]));
+      }
+      if (removed) out.at<float>(y, x) = kNan;
+    }
+  return out;
+}
+
+TEST(Streamer, SameAsThePixelByPixelRule) {
+  cv::RNG rng(17);
+  for (int it = 0; it < 120; ++it) {
+    const int w = 1 + rng.uniform(0, 90), h = 1 + rng.uniform(0, 60);
+    cv::Mat d(h, w, CV_32FC1);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        // Speckles, steps and slanted runs: values near their left neighbour, jumps, NaN holes.
+        float v = float(rng.uniform(0.0, 40.0));
+        if (x > 0 && rng.uniform(0, 3) > 0) v = d.at<float>(y, x - 1) + float(rng.uniform(-1.0, 1.0));
+        d.at<float>(y, x) = rng.uniform(0, 6) == 0 ? kNan : v;
+      }
+    StreamerOptions o;
+    o.rule = rng.uniform(0, 2) ? "far_side" : "between";
+    o.min_step_px = rng.uniform(0.0, 4.0), o.slope_px = rng.uniform(0.0, 1.0);
+    o.reach_x = rng.uniform(0, 20), o.reach_y = rng.uniform(0, 20), o.support_px = rng.uniform(1, 8);
+    if (it == 0) o.reach_x = o.reach_y = o.support_px = 64;  // the largest distances
+    o.min_region_px = rng.uniform(0, 2) ? 1 : rng.uniform(2, 30);
+    cv::Mat large;
+    if (o.min_region_px > 1) mark_large_regions(d, o.region_diff_px, o.min_region_px, large);
+    const cv::Mat want = reference_streamers(d, large, o);
+    cv::Mat got = d.clone();
+    run_with_threads(1 + it % 2, [&] { remove_streamers(got, o); });
+    ASSERT_EQ(std::memcmp(got.data, want.data, got.total() * got.elemSize()), 0)
+        << "case " << it << ": " << w << "x" << h << " rule " << o.rule << " reach " << o.reach_x << "x" << o.reach_y
+        << " support " << o.support_px << " min_region " << o.min_region_px;
+  }
+}
+
 }  // namespace
 }  // namespace noctua::filter
