@@ -32,4 +32,11 @@ foreach(src ${NOCTUA_BENCHES})
     target_include_directories(noctua_bench_terrain PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/grid)
     target_link_libraries(noctua_bench_terrain PRIVATE noctua_grid)
   endif()
+  if(name STREQUAL "throughput")
+    # The whole LWIR preset per frame; its frames are rendered by this build's noctua-synth.
+    target_link_libraries(noctua_bench_throughput PRIVATE noctua_calib noctua_grid)
+    target_compile_definitions(noctua_bench_throughput PRIVATE NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                               NOCTUA_SYNTH_EXE="$<TARGET_FILE:noctua-synth>")
+    add_dependencies(noctua_bench_throughput noctua-synth)
+  endif()
 endforeach()
