@@ -197,6 +197,7 @@ const char* kVariantNames[] = {"terrain", "occupancy", "terrain+occupancy"};
 // The lwir pipeline preset's occupancy options, when its file is there.
 const char* kOccupancyConfig = "pipelines/lwir-occupancy.json";
 bool g_occupancy_from_preset = false;
+int g_errors = 0;  // cases that could not run (or whose runs disagreed): a failure, as a missed target
 grid::OccupancyOptions occupancy_options() {
   const std::string path = std::string(NOCTUA_SOURCE_DIR) + "/configs/" + kOccupancyConfig;
   if (!fs::exists(path)) return {};
@@ -383,10 +384,25 @@ bool same_map(const Map& a, const Map& b) {
   return same_bytes(a.counts.points, b.counts.points) && same_bytes(a.counts.discontinuities, b.counts.discontinuities);
 }
 
+// The frames and the preset, or nullptr after skipping the case with the reason
+// (no frames rendered, a config that does not load).
+std::unique_ptr<Preset> load_or_skip(benchmark::State& state) {
+  try {
+    sequence();
+    return std::make_unique<Preset>();
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    ++g_errors;
+    return nullptr;
+  }
+}
+
 void BM_LwirPreset(benchmark::State& state) {
   const auto variant = GridVariant(state.range(0));
+  const std::unique_ptr<Preset> preset = load_or_skip(state);
+  if (!preset) return;
   const Sequence& s = sequence();
-  const Preset p;
+  const Preset& p = *preset;
   const Chain chain(p, s);
   // Four frames in flight: one in each map update, two in the parallel stages.
   constexpr size_t kSlots = 4;
@@ -403,6 +419,7 @@ void BM_LwirPreset(benchmark::State& state) {
   if (!same_map(serial.map, piped.map) ||
       !same_bytes(serial.slots[0].filtered.disparity, piped.slots[(piped.frame - 1) % kSlots].filtered.disparity)) {
     state.SkipWithError("the pipelined run's map or disparity differs from the serial run's");
+    ++g_errors;
     return;
   }
   g_fps[kVariantNames[variant]] = state.counters["fps"];
@@ -427,9 +444,10 @@ double thread_cpu_ms() {
 // the calling thread, so its CPU clock sees all of it).
 void BM_StageCpu(benchmark::State& state) {
   const auto variant = GridVariant(state.range(0));
+  const std::unique_ptr<Preset> preset = load_or_skip(state);
+  if (!preset) return;
   const Sequence& s = sequence();
-  const Preset p;
-  const Chain chain(p, s);
+  const Chain chain(*preset, s);
   Map map(variant, s);
   Slot slot;
   size_t frame = 0;
@@ -474,6 +492,7 @@ int main(int argc, char** argv) {
     for (const char* st : kStages) std::printf(" %s %.2f ms", st, ms.at(st)), total += ms.at(st);
     std::printf(" = %.2f ms (2-core bound %.1f fps)\n", total, 2000.0 / total);
   }
+  if (g_errors) std::printf("%d case(s) failed to run\n", g_errors), code = 1;
   std::printf("occupancy options: %s\n", g_occupancy_from_preset ? kOccupancyConfig : "defaults (no lwir-occupancy.json)");
   for (const auto& [name, fps] : g_fps) {
     const bool checked = name == kVariantNames[kBoth], met = fps >= kTargetFps;
