@@ -31,7 +31,8 @@
 //              disparity + filter in parallel over frames, the map update serial
 //              in frame order), so both cores stay busy in the serial parts
 // "serial_ms" and "pipelined_ms" are medians of the per-frame wall time, and
-// "fps" = 1000 / pipelined_ms is what the target is checked on. The serial run's
+// "fps" = 1000 / pipelined_ms is what the target is checked on;
+// "pipelined_cpu_ms" is the process's CPU time per frame in those runs. The serial run's
 // per-stage medians are "<stage>_ms". After the runs, both maps and the last
 // frame's filtered disparity must be byte-identical (else the case fails).
 // BM_StageCpu is each stage's CPU time on one thread (the thread's CPU clock), which a
@@ -384,6 +385,12 @@ bool same_map(const Map& a, const Map& b) {
   return same_bytes(a.counts.points, b.counts.points) && same_bytes(a.counts.discontinuities, b.counts.discontinuities);
 }
 
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * double(ts.tv_sec) + 1e-6 * double(ts.tv_nsec);
+}
+
 // The frames and the preset, or nullptr after skipping the case with the reason
 // (no frames rendered, a config that does not load).
 std::unique_ptr<Preset> load_or_skip(benchmark::State& state) {
@@ -407,9 +414,17 @@ void BM_LwirPreset(benchmark::State& state) {
   // Four frames in flight: one in each map update, two in the parallel stages.
   constexpr size_t kSlots = 4;
   Runner serial(chain, variant, s, 1), piped(chain, variant, s, kSlots);
+  // The process's CPU time during the pipelined runs (both threads, spinning
+  // included): what the pipeline costs, however much of the cores it was given.
+  std::vector<double> piped_cpu;
   bench::paired_medians(
       state, kColumns, [&] { run_with_threads(kThreads, [&] { serial.serial(kFrames); }); },
-      [&] { run_with_threads(kThreads, [&] { piped.pipelined(kFrames); }); });
+      [&] {
+        const double c0 = process_cpu_ms();
+        run_with_threads(kThreads, [&] { piped.pipelined(kFrames); });
+        piped_cpu.push_back((process_cpu_ms() - c0) / kFrames);
+      });
+  state.counters["pipelined_cpu_ms"] = bench::median(piped_cpu);
   // paired_medians times a batch of kFrames frames: per frame below.
   for (const char* c : {"serial_ms", "pipelined_ms"}) state.counters[c] = state.counters[c] / kFrames;
   state.counters["fps"] = 1000.0 / state.counters["pipelined_ms"];
