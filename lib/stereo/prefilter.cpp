@@ -131,27 +131,31 @@ class BoxSums {
   template <class T>
   void fill(const cv::Mat& g) {
     const int W = g.cols, H = g.rows, h = box_ / 2;
-    thread_local std::vector<uint32_t> col;
-    col.assign(size_t(W), 0);
+    // The column sums of a row with h + 1 copies of the first one before them and
+    // h of the last one after (the replicated border): ext[i] = column i - h - 1.
+    thread_local std::vector<uint32_t> ext;
+    ext.assign(size_t(W) + 2 * size_t(h) + 1, 0);
+    uint32_t* col = ext.data() + h + 1;
     std::vector<uint32_t>& out = sums_;
     out.resize(size_t(W) * size_t(H));
     auto row = [&](int y) { return g.ptr<T>(std::clamp(y, 0, H - 1)); };
     for (int dy = -h; dy <= h; ++dy) {
       const T* r = row(dy);
-      for (int x = 0; x < W; ++x) col[size_t(x)] += r[x];
+      for (int x = 0; x < W; ++x) col[x] += r[x];
     }
     for (int y = 0; y < H; ++y) {
       if (y > 0) {  // the window moves down a row: add the entering row, drop the leaving one
         const T* in = row(y + h);
         const T* gone = row(y - h - 1);
-        for (int x = 0; x < W; ++x) col[size_t(x)] += uint32_t(in[x]) - uint32_t(gone[x]);
+        for (int x = 0; x < W; ++x) col[x] += uint32_t(in[x]) - uint32_t(gone[x]);
       }
-      auto c = [&](int x) { return col[size_t(std::clamp(x, 0, W - 1))]; };
-      uint32_t acc = 0;
-      for (int dx = -h; dx <= h; ++dx) acc += c(dx);
+      std::fill(ext.begin(), ext.begin() + h + 1, col[0]);
+      std::fill(ext.begin() + h + 1 + W, ext.end(), col[W - 1]);
+      uint32_t acc = 0;  // the window of pixel 0: ext[1 .. 2h + 1]
+      for (int i = 1; i <= 2 * h + 1; ++i) acc += ext[size_t(i)];
       uint32_t* o = out.data() + size_t(y) * size_t(W);
       o[0] = acc;
-      for (int x = 1; x < W; ++x) acc += c(x + h) - c(x - h - 1), o[x] = acc;
+      for (int x = 1; x < W; ++x) acc += ext[size_t(x + 2 * h + 1)] - ext[size_t(x)], o[x] = acc;
     }
   }
   int box_, cols_;
@@ -212,7 +216,14 @@ cv::Mat band_pass(const cv::Mat& gray, int box) {
   throw_violations("prefilter", v);
   const BoxSums sums(gray, box, 0);
   const int64_t n = int64_t(box) * box;
-  return offset_image(gray, [&](int y, int x, int64_t p) { return div_round(n * p - sums.sum(y, x), n); });
+  // div_round(a, n) = floor((2a + n) / 2n) through one double division: |2a + n|
+  // < 2^34 and 2n <= 130050 are exact in a double, and the correctly rounded
+  // quotient (|q| <= 65536, error < 1e-11) cannot cross an integer, which an
+  // inexact quotient is at least 1 / 2n away from; an exact one is representable.
+  const double two_n = 2.0 * double(n);
+  return offset_image(gray, [&](int y, int x, int64_t p) {
+    return static_cast<int64_t>(std::floor(double(2 * (n * p - sums.sum(y, x)) + n) / two_n));
+  });
 }
 
 cv::Mat dob_log(const cv::Mat& gray, int small_box, int large_box, double gain) {
