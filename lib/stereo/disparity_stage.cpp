@@ -46,7 +46,7 @@ void compute_disparity_levels(const cv::Mat& left, const cv::Mat& right, const M
     cv::Mat rl = apply_prefilters(pyramid_level(r, o.level), prefilter);
     m.disparity = o.disparity;  // the matcher writes into these when they fit
     m.confidence = o.confidence;
-    matcher.compute(ll, rl, o.range, m, true);
+    matcher.compute(ll, rl, o.range, m, stage.confidence);
     o.disparity = m.disparity;
     o.confidence = m.confidence;
     if (stage.units_l0 && o.level > 0) o.disparity *= level_scale(o.level);  // NaN stays NaN

@@ -20,13 +20,14 @@ namespace noctua::stereo {
 struct StageOptions {
   std::vector<int> levels{0};  // pyramid levels to compute, each in [0, 3]
   bool units_l0 = false;       // report disparities in L0 pixels instead of level pixels
+  bool confidence = true;      // also the matcher's confidence (false: skipped, e.g. sad5 saves ~18 %)
 };
 
 struct LevelOutput {
   int level = 0;
   DisparityRange range;  // searched, in level pixels
   cv::Mat disparity;     // CV_32FC1, NaN invalid
-  cv::Mat confidence;    // CV_32FC1 or empty when the matcher has none
+  cv::Mat confidence;    // CV_32FC1, or empty when the matcher has none or it was not asked for
 };
 
 // `left`, `right`: one channel, CV_8U or CV_16U, same size. 16-bit input is mapped

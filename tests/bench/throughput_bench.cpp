@@ -169,6 +169,7 @@ struct Preset {
     prefilter = load_options<stereo::PrefilterOptions>(o, stereo::kPrefilterPrefix);
     stage.levels = stereo::parse_levels(o.get_string("levels"), "levels");
     if (stage.levels != std::vector<int>{1}) throw std::runtime_error("lwir-jpl.json: expected levels 1");
+    stage.confidence = false;  // as noctua-disparity without --confidence (the pipeline's call)
 
     filt_opts.declare({"chain", OptionType::kString, "fattening,blob", "", "chain"});
     for (const auto& f : filter::filter_registry()) f.declare(filt_opts);

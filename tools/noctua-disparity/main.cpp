@@ -174,7 +174,7 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const stereo::Matc
   cv::Mat gl = gray(left, f.left), gr = gray(right, f.right);
   stereo::DisparityRange range{o.get_int("min_disparity"), o.get_int("max_disparity")};
   if (o.get_string("range_source") == "manifest" && f.max_disparity) range.max = *f.max_disparity;
-  stereo::StageOptions stage{job.levels, o.get_string("disparity_units") == "l0"};
+  stereo::StageOptions stage{job.levels, o.get_string("disparity_units") == "l0", job.confidence};
   auto t1 = clock::now();
   // Per worker thread and reused frame after frame (see compute_disparity_levels).
   thread_local std::vector<stereo::LevelOutput> results;
