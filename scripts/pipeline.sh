@@ -4,6 +4,9 @@
 # noctua-* tool run with --resume and the preset's config for that stage, so a
 # rerun picks up where the last one stopped. Stage outputs are plain files in
 # OUTDIR (layout in docs/pipeline.md); run.json is rewritten after every stage.
+# The tools run with OUTDIR as working directory and name its files relative to it
+# (disp/, filt/, ...), so no output depends on where OUTDIR lives: runs into other
+# directories (scripts/fanout/, scripts/slurm/) give the same bytes (docs/fanout.md).
 #
 # Usage: scripts/pipeline.sh PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b,..]
 #                            [--threads N] [--calibration FILE]
@@ -20,7 +23,8 @@ set -euo pipefail
 # $EPOCHREALTIME and awk's seconds use the locale's radix: run.json needs a point.
 export LC_NUMERIC=C
 root="$(cd "$(dirname "$0")/.." && pwd)"
-bin="${NOCTUA_BIN:-$root/build/tools}"
+# Absolute: the tools run from OUTDIR.
+bin="$(realpath -m "${NOCTUA_BIN:-$root/build/tools}")"
 all_stages=(rectify disparity filter grid detect evaluate)
 
 usage() {  # exit code: 0 for --help, 2 for a wrong command line
@@ -105,6 +109,7 @@ if [ "$rectified" = false ] && [ -z "$calibration" ]; then
   [[ "$calibration" == /* ]] || calibration="$seq_dir/$calibration"
 fi
 [ "$rectified" = true ] || [ -f "$calibration" ] || die "calibration $calibration: no such file"
+[ -z "$calibration" ] || calibration="$(realpath "$calibration")"
 
 shard_flags=() shard_tag=""
 if [ "$shard_n" -gt 1 ]; then
@@ -115,7 +120,7 @@ fi
 if [ "$rectified" = true ]; then
   manifest="$sequence" stage_shard=("${shard_flags[@]}")
 else
-  manifest="$out/rect/manifest$shard_tag.json" stage_shard=()
+  manifest="rect/manifest$shard_tag.json" stage_shard=()
 fi
 # Poses for the maps: a TUM file beside the manifest (scripts/kit-sequence.sh writes
 # poses.tum) wins over the manifest's own poses.
@@ -141,6 +146,9 @@ with_config() { [ -n "${config[$1]}" ] && printf '%s\n' --config "${config[$1]}"
 
 # --- run.json -------------------------------------------------------------------
 mkdir -p "$out/logs"
+# From here on the tools' paths inside OUTDIR are relative (see the header); the
+# script's own bookkeeping (run.json, logs) keeps absolute ones.
+cd "$out"
 run_json="$out/run$shard_tag.json"
 # Entries of an earlier run stay for the stages this run does not touch (--stages).
 stages_json='[]'
@@ -196,7 +204,10 @@ run_stage() {
   local extra=""
   [ "$resumed" = '"all"' ] && extra=" (resumed)"
   [[ "$resumed" =~ ^[1-9][0-9]*$ ]] && extra=" ($resumed resumed)"
-  note "$name" "$step" "$frames frames$extra, $seconds s"
+  # The report writes one page, not frames: its line shows the time only.
+  local what="$frames frames$extra, "
+  [ "$frames" = null ] && what=""
+  note "$name" "$step" "$what$seconds s"
 }
 
 write_run_json
@@ -208,20 +219,20 @@ if is_selected rectify; then
   else
     mapfile -t cfg < <(with_config rectify)
     run_stage rectify "" "" "$bin/noctua-rectify" "${cfg[@]}" --manifest "$sequence" --calibration "$calibration" \
-      --out "$out/rect" "${common[@]}" "${shard_flags[@]}"
+      --out rect "${common[@]}" "${shard_flags[@]}"
   fi
 fi
 
 if is_selected disparity; then
   mapfile -t cfg < <(with_config disparity)
-  run_stage disparity "" "" "$bin/noctua-disparity" "${cfg[@]}" --manifest "$manifest" --out "$out/disp" \
+  run_stage disparity "" "" "$bin/noctua-disparity" "${cfg[@]}" --manifest "$manifest" --out disp \
     "${common[@]}" "${stage_shard[@]}"
   recomputed disparity && filt_changed=true
 fi
 
 if is_selected filter; then
   mapfile -t cfg < <(with_config filter)
-  run_stage filter "" "" "$bin/noctua-filter" "${cfg[@]}" --input "$out/disp" --manifest "$manifest" --out "$out/filt" \
+  run_stage filter "" "" "$bin/noctua-filter" "${cfg[@]}" --input disp --manifest "$manifest" --out filt \
     "${common[@]}" "${stage_shard[@]}"
   recomputed filter && filt_changed=true
 fi
@@ -230,12 +241,12 @@ if is_selected grid; then
   for m in "${grid_maps[@]}"; do
     if [ "$shard_n" -gt 1 ]; then skip grid "$m" "a map integrates every frame: only with --shard 0/1"; continue; fi
     # The occupancy map is OUTDIR/grid itself; other maps get a subdirectory (both write map.json).
-    dir="$out/grid" poses=()
+    dir=grid poses=()
     [ "$m" = occupancy ] && poses=("${grid_poses[@]}")
-    [ "$m" = occupancy ] || dir="$out/grid/$m"
+    [ "$m" = occupancy ] || dir="grid/$m"
     mapfile -t cfg < <(with_config "grid.$m")
     mapfile -t flags < <(whole_sequence_flags --overwrite)
-    run_stage grid "$m" "" "$bin/noctua-grid" "$m" "${cfg[@]}" --manifest "$manifest" "${poses[@]}" --input "$out/filt" \
+    run_stage grid "$m" "" "$bin/noctua-grid" "$m" "${cfg[@]}" --manifest "$manifest" "${poses[@]}" --input filt \
       --out "$dir" "${flags[@]}" "${run_flags[@]}"
   done
 fi
@@ -248,7 +259,7 @@ if is_selected detect; then
   else
     # Per frame, noctua-detect redoes the frames whose options changed by itself (--resume).
     mapfile -t flags < <(whole_sequence_flags)
-    run_stage detect "" "" "$bin/noctua-detect" "${cfg[@]}" --input "$out/filt" --manifest "$manifest" --out "$out/detect" \
+    run_stage detect "" "" "$bin/noctua-detect" "${cfg[@]}" --input filt --manifest "$manifest" --out detect \
       "${flags[@]}" "${run_flags[@]}" "${stage_shard[@]}"
   fi
 fi
@@ -261,23 +272,18 @@ if is_selected evaluate; then
     if [ "$has_gt" = true ]; then
       # Evaluate recomputes (seconds for a sequence) rather than resuming: it has no per-frame outputs to skip.
       # The filtered disparity (with what each filter removed) is the run's report.json; the raw one is scored beside it.
-      mkdir -p "$out/eval"
-      run_stage evaluate disparity "$out/eval/disparity.json" "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
-        --estimates "$out/disp" --output "$out/eval/disparity.json" "${common[@]}"
-      run_stage evaluate filter "$out/eval/report.json" "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
-        --estimates "$out/filt" --removals --error-maps "$out/eval/errors" --output "$out/eval/report.json" "${common[@]}"
+      mkdir -p eval
+      run_stage evaluate disparity eval/disparity.json "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
+        --estimates disp --output eval/disparity.json "${common[@]}"
+      run_stage evaluate filter eval/report.json "$bin/noctua-evaluate" "${cfg[@]}" --manifest "$manifest" \
+        --estimates filt --removals --error-maps eval/errors --output eval/report.json "${common[@]}"
     else
       skip evaluate "" "no ground truth in $sequence"
     fi
     # The HTML report describes the whole run directory (run.json, sidecars, eval/report.json when there is one),
-    # so it comes last. Only with a noctua-evaluate that has --report.
-    if "$bin/noctua-evaluate" --help 2>/dev/null | grep -q -- '--report'; then
-      mkdir -p "$out/eval"
-      run_stage evaluate report "" "$bin/noctua-evaluate" "${cfg[@]}" --run "$out" --report "$out/eval/report.html" \
-        "${common[@]}"
-    else
-      skip evaluate report "this noctua-evaluate has no --report: eval/report.html not written"
-    fi
+    # so it comes last.
+    mkdir -p eval
+    run_stage evaluate report "" "$bin/noctua-evaluate" "${cfg[@]}" --run . --report eval/report.html "${common[@]}"
   fi
 fi
 echo "pipeline: done: $run_json" >&2

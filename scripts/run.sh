@@ -48,10 +48,5 @@ else
   echo "run: $data/sequences/kit-2010_03_09_drive_0023 not found (set NOCTUA_DATA): KIT run skipped" >&2
 fi
 
-for name in "${runs[@]}"; do
-  if [ -f "$out/$name/eval/report.html" ]; then
-    echo "Report ($name): $out/$name/eval/report.html" >&2
-  else
-    echo "Report ($name): no eval/report.html (this noctua-evaluate has no --report); run log $out/$name/run.json" >&2
-  fi
-done
+# scripts/pipeline.sh writes the report last (or fails before, under set -e).
+for name in "${runs[@]}"; do echo "Report ($name): $out/$name/eval/report.html" >&2; done

@@ -109,13 +109,11 @@ TEST_F(Pipeline, EveryStageWritesItsOutputsAndRunJson) {
     EXPECT_TRUE((*s)["started"].is_string() && (*s)["seconds"].is_number()) << name;
     EXPECT_TRUE(exists((*s)["log"].get<std::string>())) << name;
   }
-  // The HTML report: written when this noctua-evaluate has --report, else a skipped entry that says so.
+  // The HTML report of the whole run, last.
   const auto* report = stage(j, "evaluate", "report");
   ASSERT_NE(report, nullptr);
-  if (report->contains("skipped"))
-    EXPECT_TRUE(contains((*report)["skipped"].get<std::string>(), "no --report")) << *report;
-  else
-    EXPECT_TRUE((*report)["exit_code"] == 0 && exists(run + "/eval/report.html")) << *report;
+  EXPECT_EQ((*report)["exit_code"], 0) << *report;
+  EXPECT_TRUE(exists(run + "/eval/report.html"));
   EXPECT_EQ(j["stages"].size(), ran.size() + 2);
   // Progress per stage on stderr.
   EXPECT_TRUE(contains(first_.err, "[2/6] disparity: 4 frames, ")) << first_.err;
