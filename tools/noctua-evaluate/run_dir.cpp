@@ -6,6 +6,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "app/reproducible.hpp"
 #include "core/error.hpp"
 #include "eval/disparity_metrics.hpp"
 #include "eval/error_map.hpp"
@@ -310,6 +311,12 @@ eval::RunReport gather_run_report(const std::string& run_dir_s, const json& eval
   std::error_code ec;
   if (fs::exists(run_json, ec)) {
     r.run = io::read_json_file(run_json.string());
+    // Reproducible mode (SOURCE_DATE_EPOCH): run.json's stage entries hold clock times,
+    // durations, log paths and how the run was split (--shard, --threads, which runner),
+    // so a local run and a fan-out of the same sequence would write different reports.
+    // Only what names the run stays; the stages' options still come from the sidecars.
+    if (app::reproducible() && r.run.is_object())
+      for (const char* k : {"stages", "shard"}) r.run.erase(k);
     if (r.run.contains("preset") && r.run["preset"].is_string() && r.run.contains("sequence") &&
         r.run["sequence"].is_string())
       r.title = "Noctua run: " + r.run["preset"].get<std::string>() + " on " + r.run["sequence"].get<std::string>();
