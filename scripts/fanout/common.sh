@@ -4,9 +4,9 @@
 
 # The per-sequence runner, called as
 #   RUNNER PRESET SEQUENCE OUTDIR [--shard K/N] [--stages a,b] [--threads N].
-# scripts/fanout/stages.sh stands in until scripts/pipeline.sh lands; then this
-# line becomes "$NOCTUA_ROOT/scripts/pipeline.sh".
-NOCTUA_PIPELINE="${NOCTUA_PIPELINE:-$NOCTUA_ROOT/scripts/fanout/stages.sh}"
+# scripts/pipeline.sh; NOCTUA_PIPELINE overrides it (another runner with the same
+# calling convention and run layout).
+NOCTUA_PIPELINE="${NOCTUA_PIPELINE:-$NOCTUA_ROOT/scripts/pipeline.sh}"
 # Stages that work frame by frame (any frame subset, so --shard K/N splits them) and
 # the stages that need the whole sequence (the map, tracks, the report), run once
 # all shards are done. A filter chain with "temporal" reads earlier frames' disparity:

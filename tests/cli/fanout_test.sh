@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Issue 10 "fan-out": the same sequence run locally, with GNU parallel (two
-# sequences, 2 shards each; one job per sequence) and as Slurm job arrays (2 shards,
-# then the finish array; one task per sequence) on a single-node cluster started on loopback (scripts/slurm/local-cluster.sh)
-# gives byte-identical outputs: every image and sidecar, in reproducible mode
-# (SOURCE_DATE_EPOCH). Usage: fanout_test.sh TOOLS_DIR. Exit 77 (CTest: skipped)
+# Issue 10 "fan-out": scripts/pipeline.sh with configs/pipelines/lwir.json over the
+# same sequence run locally, with GNU parallel (two sequences, 2 shards each; one job
+# per sequence) and as Slurm job arrays (2 shards, then the finish array; one task per
+# sequence) on a single-node cluster started on loopback (scripts/slurm/local-cluster.sh)
+# gives byte-identical outputs: every image, sidecar, map, detection, score and the
+# HTML report, in reproducible mode (SOURCE_DATE_EPOCH). Usage: fanout_test.sh TOOLS_DIR. Exit 77 (CTest: skipped)
 # when not root or when parallel / slurm-wlm / munge are missing.
 set -euo pipefail
 tools="$(realpath "${1:?usage: $0 TOOLS_DIR}")"
@@ -23,7 +24,7 @@ cleanup() {
 trap cleanup EXIT
 export NOCTUA_BIN="$tools" SOURCE_DATE_EPOCH=1700000000
 unset NOCTUA_PIPELINE NOCTUA_SHARD_STAGES NOCTUA_FINISH_STAGES
-preset="$root/tests/cli/fanout/preset.json"
+preset="$root/configs/pipelines/lwir.json"
 
 # A malformed SOURCE_DATE_EPOCH is a one-line usage error naming it.
 if out="$(SOURCE_DATE_EPOCH=yesterday "$tools/noctua-disparity" --left a.png --right b.png --out x 2>&1)"; then
@@ -41,26 +42,32 @@ jq '.rigs[0].width = 320 | .rigs[0].height = 256 | .rigs[0].pixel_pitch_um = 34'
 seq="$work/synth/lwir/manifest.json"
 
 echo "== [${SECONDS}s] local run" >&2
-"$root/scripts/fanout/stages.sh" "$preset" "$seq" "$work/local"
+"$root/scripts/pipeline.sh" "$preset" "$seq" "$work/local" 2> "$work/local.log" ||
+  { cat "$work/local.log" >&2; fail "the local pipeline run failed"; }
 for d in disp filt; do
   n="$(find "$work/local/$d" -name '*.exr.json' ! -name '*.removed.*' | wc -l)"
   [ "$n" -eq 4 ] || fail "local run: $n sidecars in $d/, expected 4"
 done
-[ -f "$work/local/grid/map.json" ] || fail "local run: no grid/map.json"
+for f in grid/map.json grid/terrain/map.json detect/000003.json eval/report.json eval/report.html; do
+  [ -f "$work/local/$f" ] || fail "local run: no $f"
+done
 # Reproducible mode: the stamp is SOURCE_DATE_EPOCH and no measured time is written.
 [ "$(jq -r .provenance.started "$work/local/disp/000000.exr.json")" = "2023-11-14T22:13:20Z" ] ||
   fail "disp/000000.exr.json: provenance.started is not SOURCE_DATE_EPOCH"
-if grep -rlE --include='*.json' '"(seconds|timings|([a-z]+_)*ms(_[a-z]+)*)"' "$work/local/disp" "$work/local/filt" "$work/local/grid"; then
+if grep -rlE --include='*.json' '"(seconds|timings|([a-z]+_)*ms(_[a-z]+)*)"[[:space:]]*:' "$work/local"/{disp,filt,grid,detect,eval}; then
   fail "measured times in reproducible outputs (files above)"
 fi
 
-# Identical trees of outputs: every file byte for byte (the runners' own logs and
-# the job bookkeeping excluded: they hold times and host names by design).
+# Identical trees of outputs: every file byte for byte. Excluded, by design: logs/
+# (each tool's stdout summary and stderr, with clock times) and run*.json
+# (pipeline.sh's bookkeeping: clock times, durations, the commands with their
+# --shard/--threads, and one file per shard, so a split run has other ones).
+# The fan-out's own job logs are in OUTROOT/.fanout, outside the compared trees.
 same_tree() {
   local got="$1" n
-  diff -r --exclude=logs --exclude=.fanout --exclude="run*.json" "$work/local" "$got" >&2 ||
+  diff -r --exclude=logs --exclude="run*.json" "$work/local" "$got" >&2 ||
     fail "$got differs from the local run"
-  n="$(cd "$got" && find disp filt grid -type f | wc -l)"
+  n="$(cd "$got" && find disp filt grid detect eval -type f | wc -l)"
   [ "$n" -gt 20 ] || fail "$got: only $n output files"
   echo "identical: $got ($n files)" >&2
 }
@@ -98,6 +105,6 @@ for _ in $(seq 240); do [ -z "$(squeue -h -j "$whole" 2>/dev/null)" ] && break; 
 [ "$(scontrol show job -o "$whole" | grep -o 'JobState=[A-Z]*')" = "JobState=COMPLETED" ] ||
   fail "the one-task-per-sequence array $whole did not complete: $(scontrol show job -o "$whole")"
 same_tree "$work/slurm-whole/road"
-[ "$(jq .skipped "$work/slurm/road/logs/disparity-1-of-2.json")" = 1 ] ||
-  fail "the resubmitted shard 1/2 did not resume (logs/disparity-1-of-2.json)"
+[ "$(jq .skipped "$work/slurm/road/logs/disparity.shard-1-of-2.json")" = 1 ] ||
+  fail "the resubmitted shard 1/2 did not resume (logs/disparity.shard-1-of-2.json)"
 echo "fanout_cli_test: local, GNU parallel and Slurm outputs are byte-identical (${SECONDS} s)" >&2
