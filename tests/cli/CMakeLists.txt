@@ -83,10 +83,10 @@ target_compile_definitions(capture_aravis_cli_test PRIVATE NOCTUA_TOOLS_DIR="${C
 noctua_add_test(report_cli_test SOURCES report_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)
 add_dependencies(report_cli_test noctua-synth noctua-disparity noctua-filter noctua-grid noctua-detect noctua-evaluate)
 target_compile_definitions(report_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
-# Issue 10 fan-out: a local run, GNU parallel shards and a Slurm job array on a single-node
-# cluster started on loopback (slurm-wlm, munge; as root) give byte-identical outputs in
-# reproducible mode. A script test: it starts and always stops the daemons. Exit 77 = skipped
-# (not root, or the packages are missing). About 35 s, most of it Slurm scheduling.
+# Issue 10 fan-out: scripts/pipeline.sh run locally, as GNU parallel shards and as Slurm job
+# arrays on a single-node cluster started on loopback (slurm-wlm, munge; as root) give
+# byte-identical outputs in reproducible mode. A script test: it starts and always stops the
+# daemons. Exit 77 = skipped (not root, or the packages are missing). 40-50 s at load 3.
 add_test(NAME fanout_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools)
 set_tests_properties(fanout_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # scripts/pipeline.sh (issue 10) on a 4-frame lwir-road rendering: the whole preset three

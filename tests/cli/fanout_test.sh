@@ -96,14 +96,18 @@ fi
   fail "the failing shard task did not finish its other frames"
 cp "$work/000003.png" "$left3"
 echo "== [${SECONDS}s] Slurm: resubmitted, and one task per sequence beside it" >&2
+# Waited for here (squeue every 0.25 s), not with --wait (tested above): sbatch --wait
+# polls after 2, 10 and 42 s, so a finish task ending at 11 s cost half a minute.
 whole="$("$root/scripts/slurm/submit.sh" "$preset" "$work/slurm-whole" "road=$seq")"
-ids="$("$root/scripts/slurm/submit.sh" --shards 2 --wait "$preset" "$work/slurm" "road=$seq")" ||
-  { tail -n 20 "$work"/slurm/.fanout/*.out >&2 || true; fail "the Slurm job array failed"; }
+ids="$("$root/scripts/slurm/submit.sh" --shards 2 "$preset" "$work/slurm" "road=$seq")"
 [ "$(echo "$ids" | wc -l)" -eq 2 ] || fail "submit.sh printed '$ids', expected the array and finish job ids"
+for job in $ids $whole; do
+  for _ in $(seq 480); do [ -z "$(squeue -h -j "$job" 2>/dev/null)" ] && break; sleep 0.25; done
+  states="$(scontrol show job -o "$job" | grep -o 'JobState=[A-Z_]*' | sort -u)"
+  [ "$states" = "JobState=COMPLETED" ] ||
+    { tail -n 20 "$work"/slurm*/.fanout/*.out >&2 || true; fail "Slurm job $job did not complete: $states"; }
+done
 same_tree "$work/slurm/road"
-for _ in $(seq 240); do [ -z "$(squeue -h -j "$whole" 2>/dev/null)" ] && break; sleep 0.25; done
-[ "$(scontrol show job -o "$whole" | grep -o 'JobState=[A-Z]*')" = "JobState=COMPLETED" ] ||
-  fail "the one-task-per-sequence array $whole did not complete: $(scontrol show job -o "$whole")"
 same_tree "$work/slurm-whole/road"
 [ "$(jq .skipped "$work/slurm/road/logs/disparity.shard-1-of-2.json")" = 1 ] ||
   fail "the resubmitted shard 1/2 did not resume (logs/disparity.shard-1-of-2.json)"
