@@ -245,7 +245,15 @@ void gather_detect(eval::RunReport& r, const fs::path& run_dir) {
   gather_single_record_stage(r, "detect", records);
 }
 
-void gather_evaluation(eval::RunReport& r, const ReportSettings& s) {
+// A path of eval/report.json: scripts/pipeline.sh runs noctua-evaluate from the run
+// directory, so a relative one is relative to it (also when this report runs elsewhere).
+std::string in_run(const fs::path& run_dir, const std::string& p) {
+  std::error_code ec;
+  if (fs::path(p).is_absolute() || fs::exists(p, ec)) return p;
+  return (run_dir / p).string();
+}
+
+void gather_evaluation(eval::RunReport& r, const fs::path& run_dir, const ReportSettings& s) {
   const json& frames = r.evaluation["frames"];
   r.worst_metric = "bad_" + eval::threshold_key(s.bad_threshold);
   eval::RangeAccuracy acc = eval::make_range_accuracy(s.bins);
@@ -255,7 +263,7 @@ void gather_evaluation(eval::RunReport& r, const ReportSettings& s) {
     const double score = f.contains("metrics") ? number(f["metrics"], r.worst_metric.c_str()) : std::nan("");
     if (std::isfinite(score)) ranked.emplace_back(score, &f);
     try {
-      const std::string est_path = f["estimate"], gt_path = f["gt"];
+      const std::string est_path = in_run(run_dir, f["estimate"]), gt_path = in_run(run_dir, f["gt"]);
       const cv::Mat est = io::read_disparity(est_path);
       const cv::Mat gt = gt_like(gt_path, est_path, est.size());
       const auto side = io::read_sidecar(est_path);
@@ -282,13 +290,13 @@ void gather_evaluation(eval::RunReport& r, const ReportSettings& s) {
     const json& f = *ranked[k].second;
     eval::WorstFrame w{f.value("id", std::string()), ranked[k].first, {}, {}};
     try {
-      const std::string est_path = f["estimate"];
+      const std::string est_path = in_run(run_dir, f["estimate"]);
       const cv::Mat est = io::read_disparity(est_path);
       double lo = 0, hi = 0;
       cv::minMaxIdx(est, &lo, &hi, nullptr, nullptr, finite_mask(est));
       const cv::Mat colour = viz::colorize_with_legend(est, 0, std::max(hi, 1.0), "px");
       w.estimate = {w.frame + " disparity", png_bytes(thumbnail(colour, s.thumbnail_width), est_path)};
-      const cv::Mat gt = gt_like(f["gt"], est_path, est.size());
+      const cv::Mat gt = gt_like(in_run(run_dir, f["gt"]), est_path, est.size());
       if (gt.size() == est.size()) {
         cv::Mat err = eval::render_error_map(est, gt, cv::Mat(), s.bad_threshold);
         cv::cvtColor(err, err, cv::COLOR_BGR2RGB);
@@ -337,7 +345,7 @@ eval::RunReport gather_run_report(const std::string& run_dir_s, const json& eval
   const fs::path report = run_dir / "eval" / "report.json";
   if (r.evaluation.is_null() && fs::exists(report, ec)) r.evaluation = io::read_json_file(report.string());
   if (r.evaluation.is_object() && r.evaluation.contains("frames") && r.evaluation["frames"].is_array()) {
-    gather_evaluation(r, s);
+    gather_evaluation(r, run_dir, s);
   } else {
     const std::string why = "No evaluation (no ground truth, or eval/report.json missing).";
     r.missing["accuracy"] = why;
