@@ -10,11 +10,13 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
-# -DNOCTUA_SANITIZE=address,undefined builds everything (tools and tests) instrumented.
+# -DNOCTUA_SANITIZE=address,undefined builds the libraries and tools instrumented
+# and links everything with the runtime (cmake/NoctuaSanitize.cmake).
 set(NOCTUA_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 if(NOCTUA_SANITIZE)
-  add_compile_options(-fsanitize=${NOCTUA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${NOCTUA_SANITIZE})
+  # For code that must know it runs under a sanitizer but is not instrumented itself.
+  add_compile_definitions(NOCTUA_SANITIZED)
 endif()
 # lld (Debian package lld) links in a fraction of GNU ld's time: noctua-rectify
 # 0.04 s instead of 0.75 s of CPU, for some 35 executables per build. GNU ld otherwise.
@@ -30,6 +32,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(NoctuaDeps)
 include(NoctuaVersion)
 include(NoctuaPch)
+include(NoctuaSanitize)
 
 enable_testing()
 include(NoctuaTesting)
@@ -52,5 +55,7 @@ add_subdirectory(lib/app)
 add_subdirectory(tools)
 option(NOCTUA_BENCH "Build the Google Benchmark executables" ON)
 add_subdirectory(tests)
-# After every target exists: gives each one the shared precompiled headers.
+# After every target exists: gives each one the shared precompiled headers, then
+# the sanitizer flags (the PCHs' own targets included).
 noctua_enable_pch()
+noctua_apply_sanitizers()

@@ -3,7 +3,9 @@
 # AddressSanitizer + UndefinedBehaviorSanitizer. Tests that need ../shared/datasets
 # (NOCTUA_DATA) or the fetched opencv-doc data say so and skip when it is absent.
 # The sanitizer pass leaves out tests labelled "slow" (whole-dataset regression
-# runs, which the Release pass covers) to keep CI well under 30 minutes.
+# runs, which the Release pass covers) and instruments the libraries and tools
+# but not the test sources (cmake/NoctuaSanitize.cmake), to keep CI well under
+# 30 minutes.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"

@@ -73,8 +73,10 @@ noctua_add_test(capture_cli_test SOURCES capture_replay_cli_test.cpp LIBS cli_he
 add_dependencies(capture_cli_test noctua-capture)
 target_compile_definitions(capture_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # Its own executable: it moves itself into a private network namespace first thing.
+# 100 pairs at 20 Hz plus a lossy and a killed camera (30-40 s): slow; the backend
+# itself runs under the sanitizers in capture_aravis_test.
 noctua_add_test(capture_aravis_cli_test SOURCES capture_aravis_cli_test.cpp
-                LIBS cli_helpers noctua_io noctua_calib noctua_fake_gv_cameras)
+                LIBS cli_helpers noctua_io noctua_calib noctua_fake_gv_cameras LABELS slow)
 add_dependencies(capture_aravis_cli_test noctua-capture noctua-rectify noctua-disparity)
 target_include_directories(capture_aravis_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(capture_aravis_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
@@ -86,9 +88,10 @@ target_compile_definitions(report_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BIN
 # Issue 10 fan-out: scripts/pipeline.sh run locally, as GNU parallel shards and as Slurm job
 # arrays on a single-node cluster started on loopback (slurm-wlm, munge; as root) give
 # byte-identical outputs in reproducible mode. A script test: it starts and always stops the
-# daemons. Exit 77 = skipped (not root, or the packages are missing). 40-50 s at load 3.
+# daemons. Exit 77 = skipped (not root, or the packages are missing). 40-50 s at load 3:
+# slow (the tools it runs are the pipeline test's).
 add_test(NAME fanout_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools)
-set_tests_properties(fanout_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(fanout_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS slow)
 # scripts/pipeline.sh (issue 10) on a 4-frame lwir-road rendering: the whole preset three
 # times, a shard and a failing stage (about a minute on the loaded machine): slow.
 noctua_add_test(pipeline_cli_test SOURCES pipeline_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)

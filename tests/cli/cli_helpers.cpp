@@ -31,9 +31,9 @@ namespace {
 // A runaway tool (e.g. a parser looping on bad input) is killed when its process
 // group holds more than this much resident memory, so that it fails its test
 // instead of taking the shared CI machine's memory. Real runs here stay under 200 MiB.
-// The tools run instrumented in the sanitizer build too (the flags apply to the
-// whole tree), where shadow memory multiplies the resident size.
-#if defined(__SANITIZE_ADDRESS__)
+// The tools run instrumented in the sanitizer build, where shadow memory
+// multiplies the resident size.
+#if defined(NOCTUA_SANITIZED)  // the test code itself is not instrumented
 constexpr long kMaxResidentBytes = 4096L << 20;
 #else
 constexpr long kMaxResidentBytes = 512L << 20;

@@ -12,7 +12,7 @@
 namespace {
 
 // Sanitizers reserve terabytes of shadow address space and run several times slower.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(NOCTUA_SANITIZED)  // the test code itself is not instrumented
 constexpr bool kSanitized = true;
 constexpr unsigned kWatchdogSeconds = 30;
 #else

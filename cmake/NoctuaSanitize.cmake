@@ -1,0 +1,22 @@
+# noctua_apply_sanitizers() (called last in the top-level CMakeLists, after the
+# PCH targets exist): with -DNOCTUA_SANITIZE=..., compiles every library and
+# tool target instrumented. Test code (targets under tests/ and the tests' PCH)
+# is compiled plain and only linked with the runtime: the code under test is
+# instrumented either way, and instrumenting the GoogleTest-heavy test sources
+# cost three times their plain compile, more than half of the sanitizer build.
+function(noctua_apply_sanitizers)
+  if(NOT NOCTUA_SANITIZE)
+    return()
+  endif()
+  noctua_collect_targets("${CMAKE_SOURCE_DIR}" targets)
+  foreach(t IN LISTS targets)
+    get_target_property(type ${t} TYPE)
+    get_target_property(dir ${t} SOURCE_DIR)
+    if(NOT type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|EXECUTABLE)$" OR t STREQUAL "noctua_pch_test"
+       OR dir MATCHES "^${CMAKE_SOURCE_DIR}/tests(/|$)")
+      continue()
+    endif()
+    target_compile_options(${t} PRIVATE -fsanitize=${NOCTUA_SANITIZE} -fno-omit-frame-pointer
+                                        -fno-sanitize-recover=all)
+  endforeach()
+endfunction()
