@@ -1,5 +1,6 @@
 // Occupancy insertion of one 640x512 stereo frame (the road scene of the grid
-// tests: every pixel a point, 0.1 m voxels, 20 m range), Noctua against OctoMap's
+// tests with its backdrop: every pixel a point, 327,680, as the issue's "about
+// 330k"; 0.1 m voxels, 20 m range; the points beyond it clear up to it), Noctua against OctoMap's
 // insertPointCloud on the same points, resolution and range, same process; each
 // iteration times both back to back (medians). Targets (issue 7): Noctua at least
 // 50x faster, and under 25 ms per frame on 2 threads. Also prints the agreement of
@@ -22,7 +23,7 @@ constexpr double kAbsoluteTargetMs = 25;
 double g_two_thread_ms = -1;
 
 const noctua::grid_test::Scene& scene() {
-  static const noctua::grid_test::Scene s = noctua::grid_test::road_scene(640, 512);
+  static const noctua::grid_test::Scene s = noctua::grid_test::road_scene(640, 512, /*backdrop=*/true);
   return s;
 }
 

@@ -3,7 +3,9 @@
 // flat ground (z = 0), three barrel-sized boxes in front of the camera and a
 // container wall to the right, seen by a camera 1.6 m above the ground looking
 // along +x, pitched 4 degrees down (lwir-road's rig: fx = 764.7 px at 640 px,
-// B = 0.75 m). Each pixel's disparity is fx B / Z of the first surface its ray
+// B = 0.75 m); optionally a backdrop (a tree line at 60 m, beyond the 20 m
+// range: every pixel a point, as issue 7's "about 330k points" per 640x512
+// frame). Each pixel's disparity is fx B / Z of the first surface its ray
 // meets (NaN for the sky), so the points are exact. Surfaces sit off the 0.1 m
 // voxel lattice (ground at z = 0.043, faces at x.x3): on a lattice face, float
 // rounding alone would decide which voxel a point falls in.
@@ -45,11 +47,12 @@ inline Rigid road_camera_pose(double pitch_deg = 4.0) {
   return p;
 }
 
-// First hit of o + t d (t > 0) with the ground or a box; +inf for none.
-inline double first_hit(const cv::Vec3d& o, const cv::Vec3d& d) {
-  constexpr double kGround = 0.043;
+// First hit of o + t d (t > 0) with the ground, a box or the backdrop; +inf for none.
+inline double first_hit(const cv::Vec3d& o, const cv::Vec3d& d, bool backdrop = false) {
+  constexpr double kGround = 0.043, kBackdropX = 60.03;
   double best = std::numeric_limits<double>::infinity();
   if (d[2] < 0) best = (kGround - o[2]) / d[2];
+  if (backdrop && d[0] > 0) best = std::min(best, (kBackdropX - o[0]) / d[0]);
   for (const Box& b : scene_boxes()) {
     double t0 = 0, t1 = best;
     bool hit = true;
@@ -69,7 +72,7 @@ inline double first_hit(const cv::Vec3d& o, const cv::Vec3d& d) {
 }
 
 // width x height frame (fx scales with width: same field of view at any size).
-inline Scene road_scene(int width = 640, int height = 512) {
+inline Scene road_scene(int width = 640, int height = 512, bool backdrop = false) {
   Scene s;
   const double fx = 764.7 * width / 640.0;
   s.cam = stereo::StereoGeometry{fx, fx, (width - 1) / 2.0, (height - 1) / 2.0, 0.75, 0};
@@ -79,7 +82,7 @@ inline Scene road_scene(int width = 640, int height = 512) {
     for (int u = 0; u < width; ++u) {
       const cv::Vec3d dc((u - s.cam.cx) / fx, (v - s.cam.cy) / fx, 1);
       const cv::Vec3d dw = s.world_from_camera.R * dc;
-      const double t = first_hit(s.world_from_camera.t, dw);  // t in units of depth (dc.z = 1)
+      const double t = first_hit(s.world_from_camera.t, dw, backdrop);  // t in units of depth (dc.z = 1)
       if (!std::isfinite(t) || t > 1e4) {
         s.disparity.at<float>(v, u) = std::numeric_limits<float>::quiet_NaN();
         continue;
