@@ -25,7 +25,7 @@ std::vector<std::string> TerrainOptions::violations(const std::string& p) const 
   if (std::abs(nz - std::round(nz)) > 1e-6 * nz || nz > 4096)
     v.push_back(violation(p + "voxel_height_m", voxel_height_m,
                           "band_below_m + band_above_m must be a whole number (at most 4096) of voxels"));
-  const double bytes = double(pool_tiles) * tile_cells * tile_cells * (std::round(nz) * sizeof(uint32_t) * 5 + 64);
+  const double bytes = double(pool_tiles) * tile_cells * tile_cells * (std::round(nz) * sizeof(uint32_t) * 6 + 64);
   if (bytes > 4.0 * (1ull << 30)) v.push_back(violation(p + "pool_tiles", pool_tiles, "the pool would exceed 4 GiB"));
   return v;
 }
@@ -165,27 +165,32 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
       cell.last_frame = frame_, ++cell.frames;
       dirty_.push_back({last_tile, c});
     }
+    cell.iz_lo = std::min(cell.iz_lo, int16_t(iz)), cell.iz_hi = std::max(cell.iz_hi, int16_t(iz));
     Voxel& vx = t.vox[size_t(c) * size_t(nz_) + size_t(iz)];
     if (vx.last_frame != frame_) vx.last_frame = frame_, ++vx.frames;
     const float dz = float(zrel - iz * vz);
     ++vx.n, vx.sz += dz, vx.szz += dz * dz;
   }
-  st.dirty_cells = dirty_.size();
-  // Collapse the dirty columns; their bounding box in global cells.
-  const cv::Vec3d cam_pos = wc.t;
-  // Columns are independent: collapse them in parallel (fixed chunks).
-  constexpr size_t kColumnsPerChunk = 1024;
-  parallel_for_each_index((dirty_.size() + kColumnsPerChunk - 1) / kColumnsPerChunk, [&](size_t k) {
-    for (size_t i = k * kColumnsPerChunk; i < std::min(dirty_.size(), (k + 1) * kColumnsPerChunk); ++i)
-      collapse(pool_[size_t(dirty_[i].first)], dirty_[i].second, cam_pos);
-  });
+  // The bounding box of the columns with points, in global cells.
   int x0 = INT32_MAX, y0 = INT32_MAX, x1 = INT32_MIN, y1 = INT32_MIN;
   for (const auto& [ti, c] : dirty_) {
     const Tile& t = pool_[size_t(ti)];
     const int ix = t.tx * TC + c % TC, iy = t.ty * TC + c / TC;
     x0 = std::min(x0, ix), x1 = std::max(x1, ix), y0 = std::min(y0, iy), y1 = std::max(y1, iy);
   }
-  if (!dirty_.empty()) update_region(cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1), cam_pos, wc, cam, st);
+  const cv::Rect dirty(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  // Past what it saw nearest, the camera could not see: the box holds every
+  // voxel it could have seen through.
+  if (!dirty_.empty() && opt_.outlier_rejection) see_through(dirty, disp, cam, wc);
+  st.dirty_cells = dirty_.size();
+  // Columns are independent: collapse them in parallel (fixed chunks).
+  const cv::Vec3d cam_pos = wc.t;
+  constexpr size_t kColumnsPerChunk = 1024;
+  parallel_for_each_index((dirty_.size() + kColumnsPerChunk - 1) / kColumnsPerChunk, [&](size_t k) {
+    for (size_t i = k * kColumnsPerChunk; i < std::min(dirty_.size(), (k + 1) * kColumnsPerChunk); ++i)
+      collapse(pool_[size_t(dirty_[i].first)], dirty_[i].second, cam_pos);
+  });
+  if (!dirty_.empty()) update_region(dirty, cam_pos, wc, cam, st);
   for (const Tile& t : pool_) st.tiles_in_use += t.used;
   return st;
 }
@@ -194,24 +199,27 @@ void TerrainMap::collapse(Tile& t, int c, const cv::Vec3d& cam) {
   const int TC = opt_.tile_cells;
   const double res = opt_.resolution_m, vz = opt_.voxel_height_m;
   Cell& cell = t.cells[size_t(c)];
-  // Expected points of this frame on a virtual ground plane at the cell (z0).
-  const double gx = (t.tx * TC + c % TC + 0.5) * res, gy = (t.ty * TC + c / TC + 0.5) * res;
-  const double hgt = std::max(cam[2] - t.z0, 0.1);  // camera height over the tile's ground
-  const double r = std::max(std::sqrt((gx - cam[0]) * (gx - cam[0]) + (gy - cam[1]) * (gy - cam[1]) + hgt * hgt), 0.1);
-  cell.expected += float(res * res * fx_fy_ * hgt / (r * r * r));
+  if (cell.last_frame == frame_) {  // not when only seen through
+    // Expected points of this frame on a virtual ground plane at the cell (z0).
+    const double gx = (t.tx * TC + c % TC + 0.5) * res, gy = (t.ty * TC + c / TC + 0.5) * res;
+    const double hgt = std::max(cam[2] - t.z0, 0.1);  // camera height over the tile's ground
+    const double r = std::max(std::sqrt((gx - cam[0]) * (gx - cam[0]) + (gy - cam[1]) * (gy - cam[1]) + hgt * hgt), 0.1);
+    cell.expected += float(res * res * fx_fy_ * hgt / (r * r * r));
+  }
   const double now = times_[frame_];
   const Voxel* col = t.vox.data() + size_t(c) * size_t(nz_);
   auto valid = [&](const Voxel& v) {
     if (v.n == 0) return false;
     if (!opt_.outlier_rejection) return true;
     if (double(v.n) < opt_.support_fraction * double(cell.expected)) return false;
+    if (v.seen_through > v.last_frame) return false;
     return !(now - frame_time(int32_t(v.last_frame)) > opt_.stale_s && v.frames < opt_.persist_fraction * cell.frames);
   };
   const double floor_z = t.z0 - opt_.band_below_m;
   double n = 0, s = 0, ss = 0;
   int top = -1, low = -1;
   uint32_t latest = 0;
-  for (int iz = 0; iz < nz_; ++iz) {
+  for (int iz = std::max(0, int(cell.iz_lo)); iz <= cell.iz_hi; ++iz) {
     const Voxel& v = col[iz];
     if (!valid(v)) continue;
     const double zb = floor_z + iz * vz;
@@ -230,6 +238,59 @@ void TerrainMap::collapse(Tile& t, int c, const cv::Vec3d& cam) {
   cell.var = float(std::max(0.0, ss / n - (s / n) * (s / n)));
   cell.count = float(n);
   cell.obs_frame = int32_t(latest);
+}
+
+void TerrainMap::see_through(const cv::Rect& cells, const cv::Mat& disp, const stereo::StereoGeometry& cam,
+                             const Rigid& wc) {
+  constexpr int kSamples = 5;  // per footprint axis
+  const int TC = opt_.tile_cells;
+  const double res = opt_.resolution_m, vz = opt_.voxel_height_m, fb = cam.fx * cam.baseline_m;
+  const double half_diagonal = 0.5 * std::sqrt(2 * res * res + vz * vz);
+  const double k_sigma = opt_.see_through_sigmas * opt_.subpixel_sigma_px / fb;  // sigma_z = Z^2 sigma_d / (f B)
+  const double r_min2 = opt_.min_range_m * opt_.min_range_m, r_max2 = opt_.max_range_m * opt_.max_range_m;
+  const cv::Matx33d Rt = wc.R.t();
+  std::vector<std::vector<std::pair<int, int>>> found(size_t(cells.height));
+  // Rows of cells in parallel: each writes only its own columns' voxels.
+  parallel_for_each_index(size_t(cells.height), [&](size_t k) {
+    const int iy = cells.y + int(k), ty = floor_div(iy, TC);
+    for (int ix = cells.x; ix < cells.x + cells.width; ++ix) {
+      const int tx = floor_div(ix, TC);
+      const auto it = index_.find(key(tx, ty));
+      if (it == index_.end()) continue;
+      Tile& tile = pool_[size_t(it->second)];
+      const int c = (iy - ty * TC) * TC + (ix - tx * TC);
+      Voxel* col = tile.vox.data() + size_t(c) * size_t(nz_);
+      const double floor_z = tile.z0 - opt_.band_below_m;
+      const Cell& cell = tile.cells[size_t(c)];
+      bool marked = false;
+      for (int iz = cell.iz_lo; iz <= cell.iz_hi; ++iz) {
+        Voxel& v = col[iz];
+        if (v.n == 0 || v.last_frame == frame_) continue;  // points of this frame win
+        const cv::Vec3d pc = Rt * (cv::Vec3d((ix + 0.5) * res, (iy + 0.5) * res, floor_z + iz * vz + v.sz / v.n) - wc.t);
+        const double Z = pc[2], r2 = pc.dot(pc);
+        if (Z <= 0 || r2 < r_min2 || r2 > r_max2) continue;
+        const double u = cam.fx * pc[0] / Z + cam.cx, w = cam.fy * pc[1] / Z + cam.cy;
+        const double half = 0.5 * res * cam.fx / Z, margin = k_sigma * Z * Z + half_diagonal;
+        int inside = 0, valid = 0;
+        bool nearer = false;
+        for (int a = 0; a < kSamples && !nearer; ++a)
+          for (int b = 0; b < kSamples && !nearer; ++b) {
+            const int su = int(std::lround(u + half * (2.0 * b / (kSamples - 1) - 1)));
+            const int sv = int(std::lround(w + half * (2.0 * a / (kSamples - 1) - 1)));
+            if (su < 0 || sv < 0 || su >= disp.cols || sv >= disp.rows) continue;
+            ++inside;
+            const double dd = double(disp.at<float>(sv, su)) + cam.doffs;
+            if (!(dd > 0) || !std::isfinite(dd)) continue;
+            ++valid;
+            nearer = fb / dd <= Z + margin;
+          }
+        if (!nearer && inside == kSamples * kSamples && valid >= opt_.see_through_valid_fraction * inside)
+          v.seen_through = frame_, marked = true;
+      }
+      if (marked && cell.last_frame != frame_) found[k].push_back({it->second, c});
+    }
+  });
+  for (const auto& row : found) dirty_.insert(dirty_.end(), row.begin(), row.end());  // row order: deterministic
 }
 
 void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& wc,

@@ -30,6 +30,18 @@
 //  - temporal: invalid when the column was observed more than stale_s after the
 //    voxel last was and the voxel was seen in fewer than persist_fraction of the
 //    column's frames (a moving object passed; the ground under it is seen since).
+//  - seen through: invalid when, in a frame after its last points, the camera
+//    saw past it. Each frame, every voxel with points within the frame's
+//    points' bounding box and range is projected into the disparity image; over
+//    a 5 x 5 sample grid spanning its footprint, when at least
+//    see_through_valid_fraction of the samples have a disparity and every one of
+//    those is farther than the voxel by more than see_through_sigmas sigma_z
+//    (the stereo range error at its depth) plus half the voxel's diagonal, the
+//    camera looked through it. This removes what older, farther views put where
+//    a closer view now sees free space: the "bridge" a block matcher's smear
+//    lays over a ditch from far away (its floor stays hidden at any range, so no
+//    closer point ever replaces those), and a moving object at once. Thin stems
+//    survive: they leave invalid or equally near pixels in their footprint.
 // Collapse: elevation = mean height of the points of the top valid voxel and,
 // when valid, the voxel under it (a surface rarely lies within one voxel);
 // variance = of the heights of the points of every valid voxel; count = their
@@ -72,6 +84,9 @@ struct TerrainOptions {
   double support_fraction = 0.25;  // of the virtual ground plane's expected count
   double stale_s = 1.0;            // temporal rejection: column seen this much later
   double persist_fraction = 0.5;   // ... and the voxel seen in fewer than this share of its frames
+  double see_through_sigmas = 3;   // seen-through rejection: farther by this many sigma_z (+ half a voxel)
+  double see_through_valid_fraction = 0.6;  // ... over at least this share of the footprint's samples
+  double subpixel_sigma_px = 0.25;          // disparity noise behind sigma_z
   TerrainFilterOptions filter;
   double obstacle_height_m = 0.15;  // positive obstacle: this far above the local minimum, or step
   int obstacle_radius_cells = 5;    // half-width of the local-minimum window
@@ -94,6 +109,11 @@ struct TerrainOptions {
     v("stale_s", stale_s, Meta("Temporal rejection: the column was seen this long after the voxel").in("s").range(0, 1e6));
     v("persist_fraction", persist_fraction,
       Meta("Temporal rejection: ... and the voxel was seen in fewer than this share of the column's frames").range(0, 1));
+    v("see_through_sigmas", see_through_sigmas,
+      Meta("Seen-through rejection: the camera saw this many range sigmas (plus half a voxel) past the voxel").range(0, 1e3));
+    v("see_through_valid_fraction", see_through_valid_fraction,
+      Meta("Seen-through rejection: share of the voxel's footprint samples that must have a disparity").range(0.01, 1));
+    v("subpixel_sigma_px", subpixel_sigma_px, Meta("Disparity noise (range sigma of the seen-through test)").in("px").range(0, 100));
     v("filter_radius", filter.radius, Meta("Half-width of the elevation filter window in cells (0 = off)").range(0, 32));
     v("age_weighting", filter.age_weighting, Meta("Elevation filter weights by point count and age (off: plain mean)"));
     v("age_half_life_s", filter.age_half_life_s, Meta("Elevation filter: a cell's weight halves with this age").in("s").range(0.001, 1e6));
@@ -150,6 +170,7 @@ class TerrainMap {
  private:
   struct Voxel {
     uint32_t n = 0, frames = 0, last_frame = 0;
+    uint32_t seen_through = 0;  // last frame in which the camera saw past it (0: never)
     float sz = 0, szz = 0;  // heights above the voxel floor
   };
   struct Cell {
@@ -157,6 +178,7 @@ class TerrainMap {
     float expected = 0;  // sum over observed frames of the ground-plane expected count
     float elev = NAN, var = NAN, count = 0, bottom = NAN;  // bottom: mean height of the lowest valid voxel
     int32_t obs_frame = -1;  // latest frame of a valid voxel
+    int16_t iz_lo = INT16_MAX, iz_hi = -1;  // the voxels that ever got points lie in [iz_lo, iz_hi]
     float filtered = NAN, slope = NAN, rough = NAN, step = NAN, neg_step = NAN;
     uint8_t cls = 0;
   };
@@ -175,6 +197,10 @@ class TerrainMap {
   const Cell* cell_at(int ix, int iy) const;
   Cell* cell_at(int ix, int iy);
   void collapse(Tile& tile, int c, const cv::Vec3d& cam_pos);
+  // Marks the voxels within `cells` (global cells) that this frame's camera saw
+  // past (see above) and appends their columns to dirty_ when not there yet.
+  void see_through(const cv::Rect& cells, const cv::Mat& disparity, const stereo::StereoGeometry& cam,
+                   const Rigid& world_from_camera);
   void update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& world_from_camera,
                      const stereo::StereoGeometry& cam, TerrainFrameStats& st);
   double frame_time(int32_t frame) const { return times_[size_t(frame)]; }

@@ -1,7 +1,8 @@
 // The terrain map on exact stereo frames of small scenes: flat ground within a
 // centimetre and classed ground, a box a positive obstacle, spikes rejected by the
 // stereo error model (kept without it), a moving object gone after it leaves
-// (kept without temporal rejection), tiles recycled from the pool, and the same
+// (kept without temporal rejection), voxels the camera sees through rejected at
+// once, tiles recycled from the pool, and the same
 // layers for 1 and 2 threads.
 #include <gtest/gtest.h>
 
@@ -122,6 +123,25 @@ TEST(terrain_map, MovingObjectDisappearsAfterItLeaves) {
   off.filter.radius = 0;
   const TerrainLayers kept = run(off, frames);
   EXPECT_GT(at(kept.elevation, 4.25, -0.05), 0.3);
+}
+
+TEST(terrain_map, VoxelsTheCameraSeesThroughAreRejectedAtOnce) {
+  // A 0.4 m plate floating 0.3 m above the ground at 4 m for 5 frames (what a
+  // matcher's smear over a ditch looks like from afar), then 3 frames (0.3 s,
+  // within stale_s) of the ground it covered: the camera now sees past its
+  // voxels, which no new point replaces.
+  std::vector<std::vector<Box>> frames(8);
+  for (int i = 0; i < 5; ++i) frames[size_t(i)] = {{{4.03, -0.27, 0.30}, {4.43, 0.13, 0.32}}};
+  const TerrainLayers on = run(TerrainOptions{}, frames);
+  EXPECT_NEAR(at(on.elevation, 4.25, -0.05), kGround, 0.01);
+  // With the test made impossible the plate stays (the temporal rule waits 1 s).
+  TerrainOptions never;
+  never.see_through_sigmas = 1e3;
+  const TerrainLayers kept = run(never, frames);
+  EXPECT_GT(at(kept.elevation, 4.25, -0.05), 0.25);
+  // While the plate is there its voxels get points every frame and stay.
+  const TerrainLayers seen = run(TerrainOptions{}, std::vector<std::vector<Box>>(frames.begin(), frames.begin() + 5));
+  EXPECT_GT(at(seen.elevation, 4.25, -0.05), 0.25);
 }
 
 TEST(terrain_map, TilesAreRecycledAndLayersSameForOneAndTwoThreads) {
