@@ -7,9 +7,11 @@
 // other map noctua-grid builds) as the same-process reference. The frame is
 // grid_scene's trail_scene (a walking rig's view of flat ground with boxes and a
 // wall, every pixel a point); the left image is bench_support's random texture
-// (every pixel textured: the labelling's full cost). The frame is inserted again
-// each iteration into the same map: the steady per-frame cost. Target (issue 7):
-// under 10 ms per frame on 2 cores (LS3 reported 19 ms).
+// (every pixel textured: the labelling's full cost). Two such frames, the rig
+// 0.1 m apart, are inserted in turn into the same map: the steady per-frame
+// cost of a walking rig (about half the voxels in view get no points in a given
+// frame, so the seen-through test projects them). Target (issue 7): under
+// 10 ms per frame on 2 cores (LS3 reported 19 ms).
 #include <benchmark/benchmark.h>
 
 #include <sys/resource.h>
@@ -37,30 +39,41 @@ double g_two_thread_ms = -1, g_cpu_terrain_ms = -1, g_cpu_vegetation_ms = -1;
 // camera's reach (max range 8 m ahead, at the map's resolution) and the reused
 // label buffers, as noctua-grid terrain holds them.
 struct Update {
-  const noctua::grid_test::Scene& s;
+  const std::vector<noctua::grid_test::Scene>& frames;
   const cv::Mat& left;
   noctua::grid::TerrainMap terrain{noctua::grid::TerrainOptions{}};
   noctua::grid::VegetationPixelOptions vo;
   noctua::grid::VegetationCounts counts;
   cv::Mat texture, labels;
   double t = 0;
-  Update(const noctua::grid_test::Scene& scene, const cv::Mat& l) : s(scene), left(l) {
+  size_t k = 0;  // frames inserted; the next one is frames[k % 2]
+  Update(const std::vector<noctua::grid_test::Scene>& f, const cv::Mat& l) : frames(f), left(l) {
     counts.reset(noctua::grid::CellWindow{-1, -9, 0.1, 100, 180});
   }
+  const noctua::grid_test::Scene& next() const { return frames[k % frames.size()]; }
   // Both steps as noctua-grid terrain runs them (concurrently, update_terrain_frame).
   void update() {
+    const auto& s = next();
     const noctua::grid::VegetationStep veg{left, 255, vo, &texture, &labels, &counts};
-    noctua::grid::update_terrain_frame(terrain, s.disparity, s.cam, s.world_from_camera, 0, t, veg), t += 0.1;
+    noctua::grid::update_terrain_frame(terrain, s.disparity, s.cam, s.world_from_camera, 0, t, veg);
+    t += 0.1, ++k;
   }
-  void terrain_step() { terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t), t += 0.1; }
+  // The two steps on their own (terrain first: the vegetation step moves on to the next frame).
+  void terrain_step() {
+    const auto& s = next();
+    terrain.insert_disparity(s.disparity, s.cam, s.world_from_camera, 0, t), t += 0.1;
+  }
   void vegetation_step() {
+    const auto& s = next();
     noctua::grid::label_vegetation_pixels(left, 255, s.disparity, s.cam, vo, texture, labels);
     noctua::grid::accumulate_vegetation(labels, s.disparity, s.cam, s.world_from_camera, counts);
+    ++k;
   }
 };
 
-const noctua::grid_test::Scene& scene() {
-  static const noctua::grid_test::Scene s = noctua::grid_test::trail_scene(512, 384);
+const std::vector<noctua::grid_test::Scene>& scene() {
+  static const std::vector<noctua::grid_test::Scene> s{noctua::grid_test::trail_scene(512, 384, 0),
+                                                       noctua::grid_test::trail_scene(512, 384, 0.1)};
   return s;
 }
 const cv::Mat& left_image() {
@@ -74,7 +87,10 @@ void BM_TerrainUpdate(benchmark::State& state) {
   Update up(scene(), left_image());
   noctua::bench::paired_medians(
       state, kColumns,
-      [&] { noctua::run_with_threads(threads, [&] { occ.insert_disparity(up.s.disparity, up.s.cam, up.s.world_from_camera); }); },
+      [&] {
+        const auto& s = up.next();
+        noctua::run_with_threads(threads, [&] { occ.insert_disparity(s.disparity, s.cam, s.world_from_camera); });
+      },
       [&] { noctua::run_with_threads(threads, [&] { up.update(); }); });
   if (threads == 2) g_two_thread_ms = state.counters["update_ms"];
 }

@@ -102,13 +102,13 @@ namespace noctua::grid_test {
 
 // The same world seen by a walking robot's rig (nir-trail's `half`: 1.1 m high,
 // pitched 15 degrees down, fx = 400 px at 512 px, B = 0.5 m): the terrain map's
-// benchmark frame (most pixels on the ground within 12 m).
-inline Scene trail_scene(int width = 512, int height = 384) {
+// benchmark frame (most pixels on the ground within 12 m); the camera at x = `x`.
+inline Scene trail_scene(int width = 512, int height = 384, double x = 0) {
   Scene s;
   const double fx = 400.0 * width / 512.0, B = 0.5;
   s.cam = stereo::StereoGeometry{fx, fx, (width - 1) / 2.0, (height - 1) / 2.0, B, 0};
   s.world_from_camera = road_camera_pose(15);
-  s.world_from_camera.t = {0, 0, 1.1};
+  s.world_from_camera.t = {x, 0, 1.1};
   s.disparity.create(height, width, CV_32FC1);
   for (int v = 0; v < height; ++v)
     for (int u = 0; u < width; ++u) {
