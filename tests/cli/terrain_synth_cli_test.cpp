@@ -156,16 +156,24 @@ void print(const Scores& s, const char* what) {
               s.veg_tp + s.veg_fp + s.veg_fn + s.veg_tn, s.veg_tp, s.veg_fp, s.veg_fn, s.veg_tn, s.f1_vegetation());
 }
 
-// The issue's targets on ground-truth disparity.
-void expect_ground_truth_targets(const Scores& s, const char* what) {
+// The issue's targets on ground-truth disparity (vegetation: when the walk has some in view).
+void expect_ground_truth_targets(const Scores& s, const char* what, bool vegetation = true) {
   print(s, what);
-  // Candidates include cells behind the start and beside the view that no frame saw.
   EXPECT_GT(s.scored, 2000u);
   EXPECT_LT(s.rmse, 0.05);
   EXPECT_GE(double(s.ditch_found), 0.9 * double(s.ditch));
   EXPECT_LT(double(s.ground_negative), 0.01 * double(s.ground));
+  if (!vegetation) return;
   EXPECT_GT(s.veg_tp + s.veg_fn, 30u);
   EXPECT_GE(s.f1_vegetation(), 0.8);
+}
+
+// On matcher output: elevation and false negatives, and rejection off (`off`) more than twice as bad.
+void expect_matcher_targets(const Scores& on, const Scores& off) {
+  EXPECT_GT(on.scored, 1000u);
+  EXPECT_LT(on.rmse, 0.05);
+  EXPECT_LT(double(on.ground_negative), 0.01 * double(on.ground));
+  EXPECT_GT(off.rmse, 2 * on.rmse);
 }
 
 TEST(cli_test_terrain_synth, ElevationNegativeObstaclesAndDeterminism) {
@@ -242,12 +250,9 @@ TEST(cli_test_terrain_wide, GroundTruthTargetsAndMatcherOutput) {
   print(raw_off, "wide, nir-ls3 L1, unfiltered, outlier rejection and age weighting off");
   print(s, "wide, nir-ls3 L1, default filter chain");
   print(off, "wide, nir-ls3 L1, default filter chain, outlier rejection and age weighting off");
-  EXPECT_GT(raw.scored, 1000u);
-  EXPECT_LT(raw.rmse, 0.05);
-  EXPECT_LT(double(raw.ground_negative), 0.01 * double(raw.ground));
+  expect_matcher_targets(raw, raw_off);
   EXPECT_GT(raw.veg_tp + raw.veg_fn, 15u);
   EXPECT_GE(raw.f1_vegetation(), 0.8);
-  EXPECT_GT(raw_off.rmse, 2 * raw.rmse);
   EXPECT_GT(s.scored, 1000u);
   EXPECT_LT(s.rmse, raw.rmse);
   EXPECT_GT(off.rmse, s.rmse);
@@ -262,12 +267,7 @@ TEST(cli_test_terrain_approach, DitchOnMatcherOutput) {
   const Trail& t = trail("approach");
   TempDir dir;
   ASSERT_EQ(run(terrain_args(dir / "gt", t), "/dev/null", 600).exit_code, 0);
-  const Scores gt = score(dir / "gt", t);
-  print(gt, "approach, GT");
-  EXPECT_GT(gt.scored, 2000u);
-  EXPECT_LT(gt.rmse, 0.05);
-  EXPECT_GE(double(gt.ditch_found), 0.9 * double(gt.ditch));
-  EXPECT_LT(double(gt.ground_negative), 0.01 * double(gt.ground));
+  expect_ground_truth_targets(score(dir / "gt", t), "approach, GT", /*vegetation=*/false);
 
   RunResult d = run({tool_path("noctua-disparity"), "--config", std::string(NOCTUA_SOURCE_DIR) + "/configs/nir-ls3.json",
                      "--manifest", t.manifest, "--out", dir / "disp", "--progress", "never"}, "/dev/null", 900);
@@ -283,10 +283,7 @@ TEST(cli_test_terrain_approach, DitchOnMatcherOutput) {
   print(on, "approach, nir-ls3 L1");
   print(o, "approach, nir-ls3 L1, outlier rejection and age weighting off");
   print(q, "approach, nir-ls3 L1, no seen-through rejection");
-  EXPECT_GT(on.scored, 1000u);
-  EXPECT_LT(on.rmse, 0.05);
-  EXPECT_LT(double(on.ground_negative), 0.01 * double(on.ground));
-  EXPECT_GT(o.rmse, 2 * on.rmse);
+  expect_matcher_targets(on, o);
   EXPECT_GE(double(on.ditch_found), 0.4 * double(on.ditch)) << "issue 7 asks for 0.9";
   // 49 % with it, 39 % without (the smear older, farther views left in the ditch).
   EXPECT_GT(double(on.ditch_found), double(q.ditch_found) + 0.05 * double(on.ditch));
