@@ -181,7 +181,7 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
   const cv::Rect dirty(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
   // Past what it saw nearest, the camera could not see: the box holds every
   // voxel it could have seen through.
-  if (!dirty_.empty() && opt_.outlier_rejection) see_through(dirty, disp, cam, wc);
+  if (!dirty_.empty() && opt_.outlier_rejection) st.seen_through = see_through(dirty, disp, cam, wc);
   st.dirty_cells = dirty_.size();
   // Columns are independent: collapse them in parallel (fixed chunks).
   const cv::Vec3d cam_pos = wc.t;
@@ -240,8 +240,8 @@ void TerrainMap::collapse(Tile& t, int c, const cv::Vec3d& cam) {
   cell.obs_frame = int32_t(latest);
 }
 
-void TerrainMap::see_through(const cv::Rect& cells, const cv::Mat& disp, const stereo::StereoGeometry& cam,
-                             const Rigid& wc) {
+size_t TerrainMap::see_through(const cv::Rect& cells, const cv::Mat& disp, const stereo::StereoGeometry& cam,
+                               const Rigid& wc) {
   constexpr int kSamples = 5;  // per footprint axis
   const int TC = opt_.tile_cells;
   const double res = opt_.resolution_m, vz = opt_.voxel_height_m, fb = cam.fx * cam.baseline_m;
@@ -249,9 +249,10 @@ void TerrainMap::see_through(const cv::Rect& cells, const cv::Mat& disp, const s
   const double k_sigma = opt_.see_through_sigmas * opt_.subpixel_sigma_px / fb;  // sigma_z = Z^2 sigma_d / (f B)
   const double r_min2 = opt_.min_range_m * opt_.min_range_m, r_max2 = opt_.max_range_m * opt_.max_range_m;
   const cv::Matx33d Rt = wc.R.t();
-  std::vector<std::vector<std::pair<int, int>>> found(size_t(cells.height));
+  seen_.resize(size_t(cells.height)), seen_count_.assign(size_t(cells.height), 0);
   // Rows of cells in parallel: each writes only its own columns' voxels.
   parallel_for_each_index(size_t(cells.height), [&](size_t k) {
+    seen_[k].clear();
     const int iy = cells.y + int(k), ty = floor_div(iy, TC);
     for (int ix = cells.x; ix < cells.x + cells.width; ++ix) {
       const int tx = floor_div(ix, TC);
@@ -285,12 +286,15 @@ void TerrainMap::see_through(const cv::Rect& cells, const cv::Mat& disp, const s
             nearer = fb / dd <= Z + margin;
           }
         if (!nearer && inside == kSamples * kSamples && valid >= opt_.see_through_valid_fraction * inside)
-          v.seen_through = frame_, marked = true;
+          v.seen_through = frame_, marked = true, ++seen_count_[k];
       }
-      if (marked && cell.last_frame != frame_) found[k].push_back({it->second, c});
+      if (marked && cell.last_frame != frame_) seen_[k].push_back({it->second, c});
     }
   });
-  for (const auto& row : found) dirty_.insert(dirty_.end(), row.begin(), row.end());  // row order: deterministic
+  size_t marked = 0;
+  for (size_t k = 0; k < size_t(cells.height); ++k)  // row order: deterministic
+    dirty_.insert(dirty_.end(), seen_[k].begin(), seen_[k].end()), marked += seen_count_[k];
+  return marked;
 }
 
 void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& wc,

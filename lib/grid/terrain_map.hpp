@@ -143,6 +143,7 @@ struct TerrainFrameStats {
   size_t dirty_cells = 0;    // columns collapsed
   size_t tiles_in_use = 0, tiles_recycled = 0;
   size_t negative_cells = 0;  // cells of the frame's accepted negative-obstacle gaps
+  size_t seen_through = 0;    // voxels the camera saw past (seen-through rejection)
 };
 
 class TerrainMap {
@@ -199,8 +200,9 @@ class TerrainMap {
   void collapse(Tile& tile, int c, const cv::Vec3d& cam_pos);
   // Marks the voxels within `cells` (global cells) that this frame's camera saw
   // past (see above) and appends their columns to dirty_ when not there yet.
-  void see_through(const cv::Rect& cells, const cv::Mat& disparity, const stereo::StereoGeometry& cam,
-                   const Rigid& world_from_camera);
+  // Returns how many it marked.
+  size_t see_through(const cv::Rect& cells, const cv::Mat& disparity, const stereo::StereoGeometry& cam,
+                     const Rigid& world_from_camera);
   void update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& world_from_camera,
                      const stereo::StereoGeometry& cam, TerrainFrameStats& st);
   double frame_time(int32_t frame) const { return times_[size_t(frame)]; }
@@ -216,6 +218,8 @@ class TerrainMap {
   std::vector<cv::Vec4f> points_;                 // per pixel: map x, y, z, valid
   std::vector<cv::Vec2i> row_span_;               // per image row: first and last column with a point
   std::vector<std::pair<int, int>> dirty_;        // (tile, cell) collapsed this frame
+  std::vector<std::vector<std::pair<int, int>>> seen_;  // per cell row: columns only seen through
+  std::vector<size_t> seen_count_;                      // per cell row: voxels marked
   // Dense per-frame window buffers (reused: no page faults per frame).
   cv::Mat view(int buffer, cv::Size size, int type);  // a header over grow-only buffer `buffer`
   std::vector<std::vector<double>> bufs_;

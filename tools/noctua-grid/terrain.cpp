@@ -241,7 +241,7 @@ int run_terrain(int argc, char** argv) {
     per_frame.push_back({{"id", f.id}, {"points", st.points}, {"out_of_band", st.out_of_band},
                          {"dropped_pool", st.dropped_pool}, {"dirty_cells", st.dirty_cells},
                          {"tiles_in_use", st.tiles_in_use}, {"tiles_recycled", st.tiles_recycled},
-                         {"negative_cells", st.negative_cells}});
+                         {"negative_cells", st.negative_cells}, {"seen_through", st.seen_through}});
     app::put_measured(per_frame.back(), "update_ms", ms);
     app::put_measured(per_frame.back(), "vegetation_ms", vegetation ? json(veg_ms) : json());
     inputs.push_back(f.disparity);
