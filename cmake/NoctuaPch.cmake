@@ -106,6 +106,13 @@ function(noctua_enable_pch)
       continue()
     endif()
     get_target_property(links ${t} LINK_LIBRARIES)
+    # In a sanitizer build test code is compiled plain (NoctuaSanitize.cmake):
+    # of the PCHs only the tests' one is plain too.
+    get_target_property(dir ${t} SOURCE_DIR)
+    noctua_is_test_code(${t} "${dir}" test_code)
+    if(NOCTUA_SANITIZE AND test_code AND NOT (type STREQUAL "EXECUTABLE" AND "GTest::gtest" IN_LIST links))
+      continue()
+    endif()
     if(NOT type STREQUAL "EXECUTABLE")
       target_precompile_headers(${t} REUSE_FROM noctua_pch_lib)
     elseif("GTest::gtest" IN_LIST links)
@@ -115,7 +122,6 @@ function(noctua_enable_pch)
     endif()
     # Sources built with their own -m flags (the AVX2/AVX-512 kernels) cannot
     # use a PCH built without them.
-    get_target_property(dir ${t} SOURCE_DIR)
     get_target_property(sources ${t} SOURCES)
     foreach(src IN LISTS sources)
       get_source_file_property(opts "${src}" DIRECTORY "${dir}" COMPILE_OPTIONS)

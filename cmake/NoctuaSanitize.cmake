@@ -4,6 +4,16 @@
 # is compiled plain and only linked with the runtime: the code under test is
 # instrumented either way, and instrumenting the GoogleTest-heavy test sources
 # cost three times their plain compile, more than half of the sanitizer build.
+
+# Whether `target` (in `dir`) is test code: compiled plain in a sanitizer build.
+function(noctua_is_test_code target dir out)
+  if(target STREQUAL "noctua_pch_test" OR dir MATCHES "^${CMAKE_SOURCE_DIR}/tests(/|$)")
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
 function(noctua_apply_sanitizers)
   if(NOT NOCTUA_SANITIZE)
     return()
@@ -12,8 +22,8 @@ function(noctua_apply_sanitizers)
   foreach(t IN LISTS targets)
     get_target_property(type ${t} TYPE)
     get_target_property(dir ${t} SOURCE_DIR)
-    if(NOT type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|EXECUTABLE)$" OR t STREQUAL "noctua_pch_test"
-       OR dir MATCHES "^${CMAKE_SOURCE_DIR}/tests(/|$)")
+    noctua_is_test_code(${t} "${dir}" test_code)
+    if(NOT type MATCHES "^(STATIC_LIBRARY|OBJECT_LIBRARY|EXECUTABLE)$" OR test_code)
       continue()
     endif()
     target_compile_options(${t} PRIVATE -fsanitize=${NOCTUA_SANITIZE} -fno-omit-frame-pointer
