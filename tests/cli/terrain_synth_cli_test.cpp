@@ -17,7 +17,7 @@
 //  - the same files for 1 and 2 threads (half).
 // Both rigs walk the trail from x = 3 m for 30 frames (the scene's last 3 m: the
 // same end view of the ditch at 9-10 m as the full 60 frames, half the render).
-// Suite cli_test_terrain_approach: the wide rig walks on from x = 6.1 m (on the
+// Suite cli_test_terrain_approach: the wide rig walks from x = 6.1 m (on the
 // step) to 11 m (50 frames at 1 m/s, 10 Hz), so its last views of the ditch's
 // near lip are from 4 m: from 9.5 m its far wall shows 3.5 px at the matcher's
 // level, which no block matcher resolves.
