@@ -46,4 +46,12 @@ inline double rss_mb() {
   return u.ru_maxrss / 1024.0;  // Linux: KiB
 }
 
+// Process CPU time (user + system) so far [s]: what work costs on an idle core,
+// which wall-clock medians cannot show on a loaded machine.
+inline double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 }  // namespace noctua::bench

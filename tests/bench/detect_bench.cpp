@@ -15,8 +15,6 @@
 // machine cannot hide their cost.
 #include <benchmark/benchmark.h>
 
-#include <sys/resource.h>
-
 #include <cstdio>
 #include <algorithm>
 #include <cstdlib>
@@ -138,12 +136,6 @@ void BM_SegmentTrackSequence(benchmark::State& state) {
 
 BENCHMARK(BM_SegmentTrackSequence)->Arg(1)->Arg(2)->ArgName("threads")->Iterations(kSequenceFrames)->UseManualTime()->Unit(benchmark::kMillisecond);
 
-double cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
 // Each step on its own, one thread, process CPU time: what a frame costs on an idle core.
 void BM_SegmentStepsCpu(benchmark::State& state) {
   const detect_test::Frame& f = frame();
@@ -153,16 +145,16 @@ void BM_SegmentStepsCpu(benchmark::State& state) {
   double t[4] = {0, 0, 0, 0};
   for (auto _ : state) {
     run_with_threads(1, [&] {
-      const double c0 = cpu_seconds();
+      const double c0 = noctua::bench::cpu_seconds();
       s.foveation->foveate(f.image, f.disparity, s.nodes);
-      const double c1 = cpu_seconds();
+      const double c1 = noctua::bench::cpu_seconds();
       detect::edge_weights(s.nodes, s.foveation->edges(), o.affinity, s.weights);
-      const double c2 = cpu_seconds();
+      const double c2 = noctua::bench::cpu_seconds();
       detect::segment_nodes(*s.foveation, s.nodes, s.weights, o.affinity, o.segment, s.segmentation_scratch, s.segmentation);
-      const double c3 = cpu_seconds();
+      const double c3 = noctua::bench::cpu_seconds();
       detect::region_obstacles(*s.foveation, s.nodes, s.segmentation, f.disparity, f.cam, o.region,
                                s.region_scratch, &s.summaries);
-      const double c4 = cpu_seconds();
+      const double c4 = noctua::bench::cpu_seconds();
       t[0] += c1 - c0, t[1] += c2 - c1, t[2] += c3 - c2, t[3] += c4 - c3;
       state.SetIterationTime(c4 - c0);
     });

@@ -14,8 +14,6 @@
 // 10 ms per frame on 2 cores (LS3 reported 19 ms).
 #include <benchmark/benchmark.h>
 
-#include <sys/resource.h>
-
 #include <cstdio>
 #include <cstdlib>
 
@@ -103,24 +101,17 @@ BENCHMARK(BM_TerrainUpdate)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
-// Process CPU time (user + system) per frame, one thread, each step on its own: what a frame costs on
-// an idle core, which the wall-clock medians above cannot show on a loaded machine.
-double cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
+// Process CPU time per frame, one thread, each step on its own.
 void BM_TerrainUpdateCpu(benchmark::State& state) {
   Update up(scene(), left_image());
   noctua::run_with_threads(1, [&] { up.terrain_step(), up.vegetation_step(); });
   double terrain = 0, vegetation = 0;
   for (auto _ : state) {
-    const double c0 = cpu_seconds();
+    const double c0 = noctua::bench::cpu_seconds();
     noctua::run_with_threads(1, [&] { up.terrain_step(); });
-    const double c1 = cpu_seconds();
+    const double c1 = noctua::bench::cpu_seconds();
     noctua::run_with_threads(1, [&] { up.vegetation_step(); });
-    const double c2 = cpu_seconds();
+    const double c2 = noctua::bench::cpu_seconds();
     terrain += c1 - c0, vegetation += c2 - c1;
     state.SetIterationTime(c2 - c0);
   }
