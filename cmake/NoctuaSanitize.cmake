@@ -4,6 +4,13 @@
 # is compiled plain and only linked with the runtime: the code under test is
 # instrumented either way, and instrumenting the GoogleTest-heavy test sources
 # cost three times their plain compile, more than half of the sanitizer build.
+#
+# -DNOCTUA_SANITIZE_OMIT=null,alignment leaves those checks out of the list
+# (scripts/test.sh does): UBSan's null and alignment checks instrument every
+# pointer and reference use in the template-heavy sources and double their
+# compile time (lib/app/tool.cpp: 35 s with them, 20 s without, 17 s with ASan
+# alone). A null dereference still stops the run: ASan reports it as a SEGV.
+set(NOCTUA_SANITIZE_OMIT "" CACHE STRING "Comma-separated sanitizer checks to leave out, e.g. null,alignment")
 
 # Whether `target` (in `dir`) is test code: compiled plain in a sanitizer build.
 function(noctua_is_test_code target dir out)
@@ -28,5 +35,8 @@ function(noctua_apply_sanitizers)
     endif()
     target_compile_options(${t} PRIVATE -fsanitize=${NOCTUA_SANITIZE} -fno-omit-frame-pointer
                                         -fno-sanitize-recover=all)
+    if(NOCTUA_SANITIZE_OMIT)
+      target_compile_options(${t} PRIVATE -fno-sanitize=${NOCTUA_SANITIZE_OMIT})
+    endif()
   endforeach()
 endfunction()

@@ -36,6 +36,8 @@ run_ctest build
 
 echo "== Sanitizer build (address,undefined) and tests" >&2
 # -O1 -g1: quick to build, still symbolised reports; benchmarks are not needed here.
+# UBSan's null and alignment checks are left out: they double the compile time
+# (cmake/NoctuaSanitize.cmake), and ASan catches null dereferences itself.
 NOCTUA_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DNOCTUA_SANITIZE=address,undefined \
-  -DNOCTUA_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
+  -DNOCTUA_SANITIZE_OMIT=null,alignment -DNOCTUA_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_ctest build-asan -LE slow

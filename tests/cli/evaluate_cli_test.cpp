@@ -14,15 +14,15 @@ namespace noctua::cli_test {
 namespace {
 using nlohmann::json;
 
-constexpr int kW = 40, kH = 30, kPixels = kW * kH;
+constexpr int kCols = 40, kRows = 30, kPixels = kCols * kRows;
 
 RunResult evaluate(const std::vector<std::string>& args) { return run_tool("noctua-evaluate", args); }
 
 // A smooth ground truth, 5..9 px.
 cv::Mat ground_truth() {
-  cv::Mat gt(kH, kW, CV_32FC1);
-  for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) gt.at<float>(y, x) = 5.0f + 0.1f * x + 0.01f * y;
+  cv::Mat gt(kRows, kCols, CV_32FC1);
+  for (int y = 0; y < kRows; ++y)
+    for (int x = 0; x < kCols; ++x) gt.at<float>(y, x) = 5.0f + 0.1f * x + 0.01f * y;
   return gt;
 }
 
@@ -32,8 +32,8 @@ cv::Mat ground_truth() {
 cv::Mat estimate_with_errors(int n_bad, int n_invalid) {
   cv::Mat est = ground_truth();
   int k = 0;
-  for (int i = 0; i < n_bad; ++i, k += 7) est.at<float>(k / kW, k % kW) += 3.0f;
-  for (int i = 0; i < n_invalid; ++i, k += 7) est.at<float>(k / kW, k % kW) = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < n_bad; ++i, k += 7) est.at<float>(k / kCols, k % kCols) += 3.0f;
+  for (int i = 0; i < n_invalid; ++i, k += 7) est.at<float>(k / kCols, k % kCols) = std::numeric_limits<float>::quiet_NaN();
   return est;
 }
 
@@ -164,8 +164,8 @@ TEST_F(cli_test_evaluate, ErrorMapsWritesOnePngPerFrame) {
     std::string png = dir / (std::string("maps/") + id + ".png");
     cv::Mat map = cv::imread(png, cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(map.empty()) << png << " missing or not a PNG";
-    EXPECT_EQ(map.cols, kW) << png;
-    EXPECT_GT(map.rows, kH) << png << ": the image and the legend strip below it";
+    EXPECT_EQ(map.cols, kCols) << png;
+    EXPECT_GT(map.rows, kRows) << png << ": the image and the legend strip below it";
     EXPECT_TRUE(exists(png + ".json")) << png;
   }
   EXPECT_EQ(list_dir(dir / "maps").size(), 4u);

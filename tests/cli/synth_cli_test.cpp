@@ -35,12 +35,12 @@ std::string write_scene(const TempDir& dir, const json& scene, const std::string
   return p;
 }
 
-RunResult synth(const std::vector<std::string>& args) { return run_tool("noctua-synth", args); }
+RunResult run_synth(const std::vector<std::string>& args) { return run_tool("noctua-synth", args); }
 
 TEST(cli_test_synth, RendersASequenceThatDisparityAndEvaluateRead) {
   TempDir dir;
   std::string scene = write_scene(dir, tiny_scene()), out = dir / "run";
-  RunResult r = synth({scene, "--out", out, "--threads", "2", "--preview"});
+  RunResult r = run_synth({scene, "--out", out, "--threads", "2", "--preview"});
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   EXPECT_EQ(r.json()["done"], 2);
   for (const char* f : {"poses.json", "map/elevation.exr", "map/classes.png", "map/classes.png.json", "cam/manifest.json",
@@ -76,8 +76,8 @@ TEST(cli_test_synth, RendersASequenceThatDisparityAndEvaluateRead) {
 TEST(cli_test_synth, OneAndTwoThreadsGiveTheSameBytes) {
   TempDir dir;
   std::string scene = write_scene(dir, tiny_scene());
-  ASSERT_EQ(synth({scene, "--out", dir / "a", "--threads", "1", "--frames", "1"}).exit_code, 0);
-  ASSERT_EQ(synth({scene, "--out", dir / "b", "--threads", "2", "--frames", "1"}).exit_code, 0);
+  ASSERT_EQ(run_synth({scene, "--out", dir / "a", "--threads", "1", "--frames", "1"}).exit_code, 0);
+  ASSERT_EQ(run_synth({scene, "--out", dir / "b", "--threads", "2", "--frames", "1"}).exit_code, 0);
   for (const char* f : {"cam/left/000000.png", "cam/right/000000.png", "cam/gt/000000.exr", "cam/gt/000000.depth.exr",
                         "cam/gt/000000.nonocc.png", "cam/gt/000000.ids.png", "map/elevation.exr", "map/classes.png"})
     EXPECT_TRUE(same_bytes(dir / (std::string("a/") + f), dir / (std::string("b/") + f))) << f;
@@ -90,18 +90,18 @@ TEST(cli_test_synth, BadSceneIsAOneLineUsageErrorNamingFileKeyAndValue) {
   json scene = tiny_scene();
   scene["objects"][1]["radus"] = 0.2;
   std::string path = write_scene(dir, scene);
-  RunResult r = synth({path, "--out", dir / "run"});
+  RunResult r = run_synth({path, "--out", dir / "run"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {path, "objects[1].radus = 0.2", "did you mean radius?"});
   scene = tiny_scene();
   scene["rigs"][0]["baseline_m"] = 0;
-  r = synth({write_scene(dir, scene, "zero-baseline.json"), "--out", dir / "run"});
+  r = run_synth({write_scene(dir, scene, "zero-baseline.json"), "--out", dir / "run"});
   EXPECT_EQ(r.exit_code, 2);
   expect_one_line_naming(r, {"rigs[0].baseline_m = 0", "must be > 0"});
-  r = synth({dir / "missing.json", "--out", dir / "run"});
+  r = run_synth({dir / "missing.json", "--out", dir / "run"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {"missing.json"});
-  r = synth({write_scene(dir, tiny_scene(), "good.json"), "--out", dir / "run", "--rigs", "cam,nope"});
+  r = run_synth({write_scene(dir, tiny_scene(), "good.json"), "--out", dir / "run", "--rigs", "cam,nope"});
   EXPECT_EQ(r.exit_code, 2);
   expect_one_line_naming(r, {"rigs = nope", "the scene has no rig of that name"});
 }
@@ -113,7 +113,7 @@ TEST(cli_test_synth, RigsSelectsTheRigsToRender) {
   second["name"] = "far";
   scene["rigs"].push_back(second);
   std::string path = write_scene(dir, scene);
-  RunResult r = synth({path, "--out", dir / "run", "--frames", "1", "--rigs", "cam"});
+  RunResult r = run_synth({path, "--out", dir / "run", "--frames", "1", "--rigs", "cam"});
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   EXPECT_TRUE(exists(dir / "run/cam/manifest.json"));
   EXPECT_FALSE(exists(dir / "run/far"));
@@ -122,24 +122,24 @@ TEST(cli_test_synth, RigsSelectsTheRigsToRender) {
 TEST(cli_test_synth, ExistingOutputsNeedOverwriteOrResume) {
   TempDir dir;
   std::string scene = write_scene(dir, tiny_scene()), out = dir / "run";
-  ASSERT_EQ(synth({scene, "--out", out, "--frames", "1"}).exit_code, 0);
-  RunResult again = synth({scene, "--out", out, "--frames", "1"});
+  ASSERT_EQ(run_synth({scene, "--out", out, "--frames", "1"}).exit_code, 0);
+  RunResult again = run_synth({scene, "--out", out, "--frames", "1"});
   EXPECT_EQ(again.exit_code, 2);
   expect_one_line_naming(again, {"output exists", "--overwrite"});
-  RunResult resumed = synth({scene, "--out", out, "--frames", "1", "--resume"});
+  RunResult resumed = run_synth({scene, "--out", out, "--frames", "1", "--resume"});
   ASSERT_EQ(resumed.exit_code, 0) << resumed.describe();
   EXPECT_EQ(resumed.json()["skipped"], 1);
   // A changed scene changes the options hash: resume redoes the frame.
   json changed = tiny_scene();
   changed["seed"] = 4;
   write_scene(dir, changed);
-  RunResult redone = synth({scene, "--out", out, "--frames", "1", "--resume"});
+  RunResult redone = run_synth({scene, "--out", out, "--frames", "1", "--resume"});
   ASSERT_EQ(redone.exit_code, 0) << redone.describe();
   EXPECT_EQ(redone.json()["done"], 1);
 }
 
 TEST(cli_test_synth, PrintConfigListsTheOptions) {
-  RunResult r = synth({"--print-config"});
+  RunResult r = run_synth({"--print-config"});
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   json c = r.json();
   for (const char* k : {"seed", "frames", "supersampling", "noise_free", "rigs", "preview", "threads"})

@@ -6,12 +6,13 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "float_values.hpp"
 
 namespace noctua::eval {
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr float kInf = std::numeric_limits<float>::infinity();
+using test::kNaN;
+using test::kInf;
 
 cv::Mat row(std::initializer_list<float> values) {
   cv::Mat m(1, static_cast<int>(values.size()), CV_32FC1);

@@ -5,11 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "float_values.hpp"
 
 namespace noctua::eval {
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+using test::kNaN;
 
 // Row 0: err 0, err 1 (half of T = 2), err 2 (= T), err 3 (bad).
 // Row 1: invalid estimate, no gt, masked-out good pixel, masked-out invalid.
