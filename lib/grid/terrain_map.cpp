@@ -365,7 +365,7 @@ void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, 
       cell->step = step_.at<float>(wr, wcol);
       const float ev = frame_neg_.at<float>(r, c);
       // New evidence replaces the old; an observed cell keeps none of its own
-      // (only a far-wall cell of this frame's obstacle has some).
+      // (only the lip and far-wall cells of this frame's obstacles have some).
       if (!std::isnan(ev) || std::isfinite(cell->filtered)) cell->neg_step = ev;
       uint8_t cls = cls_.at<uint8_t>(wr, wcol);
       if (cls != uint8_t(TerrainClass::positive_obstacle) && cell->neg_step >= opt_.negative.min_step_m)

@@ -82,10 +82,11 @@ size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& bottom, const cv::
           const float t0 = float(std::max(double(ray.gap_start), d_star));
           const bool wall = double(z) - bottom.at<float>(r, c) >= 0.5 * step;
           const bool candidate = te - t0 >= o.min_gap_m && step >= o.min_step_m;
-          s.gaps.push_back({az, ray.gap_start, t0, float(wall ? tx : te), step, level, candidate, wall});
+          s.gaps.push_back({az, ray.gap_start, t0, float(wall ? tx : te), step, level, ray.ar, ray.ac, candidate, wall});
         }
         ray.gap_start = -1;
         ray.has_a = true;
+        ray.ar = r, ray.ac = c;
         ray.za = z, ray.da = float(tx);
         if (cls.at<uint8_t>(r, c) == uint8_t(TerrainClass::positive_obstacle)) ray.last_positive = float(tx);
       });
@@ -134,6 +135,12 @@ size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& bottom, const cv::
       float& e = evidence.at<float>(r, c);
       if (!(e >= value)) e = value;  // NaN compares false
     });
+    // A holds the lip when the whole gap can hold the drop (no step down before it).
+    if (accepted && g.t0 <= g.t_gap && inside(g.ar, g.ac) &&
+        cls.at<uint8_t>(g.ar, g.ac) != uint8_t(TerrainClass::positive_obstacle)) {
+      float& e = evidence.at<float>(g.ar, g.ac);
+      if (!(e >= g.step)) e = g.step;
+    }
   }
   size_t marked = 0;
   for (int r = 0; r < evidence.rows; ++r)

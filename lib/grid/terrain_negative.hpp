@@ -18,6 +18,10 @@
 // level: d* would be very sensitive to their noise at grazing angles.)
 // B itself belongs to the obstacle when its lowest points reach at least half
 // way from zB down to zs (B holds the far wall, seen down to the line of sight).
+// So does A when B is at its level (a ditch, not a step down): the ground ends
+// somewhere inside A, as its points stop there (at a cell's resolution and with
+// the matcher's range error, the lip's points often spill into the first cell
+// beyond the lip).
 // A gap is a candidate when its part beyond d* is at least min_gap_m long, its
 // step bound at least min_step_m, and the ray did not pass over a positive
 // obstacle within suppress_m before the gap (the shadow of a rock is not a ditch).
@@ -62,12 +66,13 @@ struct NegativeView {
 struct NegativeScratch {
   struct Ray {
     bool has_a = false;
+    int ar = 0, ac = 0;  // A's cell
     float za = 0, da = 0, gap_start = -1, last_positive = -1e30f;
   };
   struct Gap {
     double az;
     float t_gap, t0, t1, step;  // gap start, part beyond d*, end (B's exit when B is the far wall)
-    int level;
+    int level, ar, ac;          // ar, ac: A's cell
     bool candidate, wall;
   };
   std::vector<Ray> rays, next;

@@ -57,6 +57,8 @@ struct Plan {
   int W, H, rx, ry, sx, sy, w, h;
   int dmin, ndisp, stride;
   int xa, xb, n;    // matched columns [xa, xb], n = xb - xa + 1
+  int x_full;       // first column whose support fits for every disparity (partial_border: > xa)
+  uint32_t box_max;  // the largest box sum of one window: what a box that does not fit gets
   int out0, out1;   // matched rows [out0, out1)
   int ncol, nbox;   // column sums from x = xa - sx, box sums from x = xa - (sx - rx)
   int nring;        // box rows kept: those of the neighbour windows
@@ -109,6 +111,19 @@ void fill_gradients(const cv::Mat& left, int grow0, int grows, int gx0, int gcol
       const int a = l[std::min(x + 1, W - 1)], b = l[std::max(x - 1, 0)];
       grad[static_cast<size_t>(r) * gcols + i] = std::abs(a - b);
     }
+  }
+}
+
+// partial_border: in box row `box` (columns from x = xa - (sx - rx)), every
+// disparity whose window leaves the right image (d > x - rx) gets box_max.
+template <class T>
+void mask_border_boxes(const Plan& p, T* box) {
+  const size_t S = static_cast<size_t>(p.stride);
+  const int x0 = p.xa - (p.sx - p.rx);
+  for (int b = 0; b < p.nbox; ++b) {
+    const int fit = x0 + b - p.rx - p.dmin + 1;  // disparity indices k < fit fit
+    if (fit >= p.ndisp) break;
+    std::fill(box + b * S + std::max(0, fit), box + b * S + p.ndisp, static_cast<T>(p.box_max));
   }
 }
 
@@ -183,14 +198,17 @@ void match_stripe(const cv::Mat& left, const cv::Mat& right, const Plan& p, int 
     for (int r = first_box - p.ry; r <= first_box + p.ry; ++r)
       K.update_box(col, r == first_box + p.ry ? slot(first_box) : nullptr, ncol, p.w, stride, lrow(r), rrow(r),
                    nullptr, nullptr);
+    if (p.x_full > p.xa) mask_border_boxes(p, slot(first_box));
   }
   s.frame = 0;  // the sums are in flux until the stripe is done
   const T tmax = std::numeric_limits<T>::max();
   const float dmin = static_cast<float>(p.dmin);
   for (int r = start; r <= last_box; ++r) {
-    if (resume || r > start)
+    if (resume || r > start) {
       K.update_box(col, slot(r), ncol, p.w, stride, lrow(r + p.ry), rrow(r + p.ry), lrow(r - p.ry - 1),
                    rrow(r - p.ry - 1));
+      if (p.x_full > p.xa) mask_border_boxes(p, slot(r));
+    }
     const int y = r - halo;
     if (y < y0) continue;
     if (p.five) {
@@ -202,6 +220,8 @@ void match_stripe(const cv::Mat& left, const cv::Mat& right, const Plan& p, int 
       R.winners_row(nullptr, c, nullptr, p.n, 0, p.ndisp, stride, work, win);
     }
     if (win.right_best) R.lr_check_row(best, win.right_best, p.n, p.ndisp, p.lr_max_diff);
+    for (int j = 0; j < p.x_full - p.xa; ++j)  // partial_border: not at the column's largest fitting disparity
+      if (best[j] >= p.xa + j - p.rx - p.dmin) best[j] = -1;
     wta_row<T>(win, p.n, p.wta, drow, crow);
     if (tex) {
       fill_texture_row(p, y, grad, gx0, gcols, grow0, tex);
@@ -316,7 +336,10 @@ Plan make_plan(cv::Size size, int type, const DisparityRange& range, const Local
                     std::to_string(p.H) + " px)");
   p.dmin = range.min;
   p.ndisp = range.max - range.min + 1;
-  p.xa = p.sx + std::max(0, range.max);
+  p.x_full = p.sx + std::max(0, range.max);
+  // The reversed right rows are padded by `stride` columns: from x = sx + max(0, min)
+  // on, every lane the box sums read stays inside them.
+  p.xa = o.partial_border ? std::min(p.x_full, p.sx + std::max(0, range.min)) : p.x_full;
   p.xb = p.W - 1 - p.sx - std::max(0, -range.min);
   p.n = p.xb - p.xa + 1;
   if (p.n <= 0)
@@ -333,6 +356,7 @@ Plan make_plan(cv::Size size, int type, const DisparityRange& range, const Local
   const double windows = five ? 3 : 1;
   const double largest = (p.eight ? 255.0 : 65535.0) * p.w * p.h * windows;
   p.u16 = p.eight && largest <= 65534;
+  p.box_max = static_cast<uint32_t>((p.eight ? 255 : 65535) * p.w * p.h);
   const int lanes = p.u16 ? kernels::cost_lanes<uint16_t>() : kernels::cost_lanes<uint32_t>();
   p.stride = (p.ndisp + lanes - 1) / lanes * lanes;
   p.lr_max_diff = o.lr_max_diff;

@@ -24,7 +24,15 @@
 // (sx = rx, sy = ry for sad; sx = 2 rx, sy = 2 ry for sad5) fits in both images
 // for every disparity of the range:
 //   sy <= y <= H-1-sy,   sx + max(0, max) <= x <= W-1-sx - max(0, -min);
-// everything else is NaN.
+// everything else is NaN. With partial_border, the left border columns
+// sx + max(0, min) <= x < sx + max the range leaves out are matched too, over the
+// disparities whose centre window fits in the right image (d <= x - rx): the box
+// sums of the others are set to the largest a window can have (so a sad5 pixel
+// may still take its two right-hand neighbours, which fit), and a winner at the
+// column's largest fitting disparity is rejected (its true minimum may lie
+// beyond, and its subpixel step would be biased). Where the true disparity does
+// not fit (the point is outside the right image), the left-right check removes
+// the wrong winner: the right pixel it lands on prefers its own match.
 //
 // Checks (all optional, see LocalMatcherOptions): uniqueness, cost threshold and
 // subpixel as in wta.hpp; texture threshold on the centre window; left-right
@@ -59,6 +67,7 @@ struct LocalMatcherOptions {
   double texture_threshold = 0;       // sum of |horizontal gradient| over the window, DN; 0 = off
   double max_cost = 0;                // mean absolute difference per pixel, DN; 0 = off
   std::string subpixel = "equiangular";
+  bool partial_border = false;        // match the left border over the disparities that fit there
   bool force_scalar = false;          // portable kernels instead of AVX-512/AVX2 (same output)
 
   template <class V>
@@ -74,6 +83,9 @@ struct LocalMatcherOptions {
     v("max_cost", max_cost,
       Meta("Maximum mean absolute difference per window pixel of the winner (0 = off)").in("DN").min(0));
     v("subpixel", subpixel, Meta("Subpixel interpolation of the cost minimum").one_of({"equiangular", "parabolic", "none"}));
+    v("partial_border", partial_border,
+      Meta("Match the left border columns the disparity range leaves out, over the disparities that fit there "
+           "(d <= x - rx)"));
     v("force_scalar", force_scalar, Meta("Use the portable kernels instead of AVX-512/AVX2 (identical output)").no_hash());
   }
   // Constraints beyond the ranges, each "<prefix>key = value: what".

@@ -284,9 +284,9 @@ TEST(cli_test_terrain_approach, DitchOnMatcherOutput) {
   print(o, "approach, nir-ls3 L1, outlier rejection and age weighting off");
   print(q, "approach, nir-ls3 L1, no seen-through rejection");
   expect_matcher_targets(on, o);
-  EXPECT_GE(double(on.ditch_found), 0.4 * double(on.ditch)) << "issue 7 asks for 0.9";
-  // 49 % with it, 39 % without (the smear older, farther views left in the ditch).
-  EXPECT_GT(double(on.ditch_found), double(q.ditch_found) + 0.05 * double(on.ditch));
+  EXPECT_GE(double(on.ditch_found), 0.8 * double(on.ditch)) << "issue 7 asks for 0.9";
+  // 86 % with it, 68 % without (the smear older, farther views left in the ditch).
+  EXPECT_GT(double(on.ditch_found), double(q.ditch_found) + 0.1 * double(on.ditch));
 }
 
 }  // namespace

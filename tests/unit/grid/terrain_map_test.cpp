@@ -83,6 +83,11 @@ TEST(terrain_map, FlatGroundWithinACentimetreAndABoxIsAnObstacle) {
     for (int c = 0; c < L.elevation.cols; ++c) {
       const cv::Point2d p = L.window.centre(r, c);
       if (std::hypot(p.x - 5.33, p.y - 0.83) < 1.2 || p.x > 7) continue;  // away from the box, within 7 m
+      // Nor in the box's shadow (the camera is at the origin): the cells at its
+      // edges are seen in part, and the lip of a gap can read as a drop's edge.
+      const double az = std::atan2(p.y, p.x) * 180 / CV_PI;
+      if (p.x > 5 && az > std::atan2(0.53, 5.63) * 180 / CV_PI - 0.5 && az < std::atan2(1.13, 5.03) * 180 / CV_PI + 0.5)
+        continue;
       const float z = L.elevation.at<float>(r, c);
       if (!std::isfinite(z)) continue;
       ++known, worst = std::max(worst, std::abs(z - kGround));

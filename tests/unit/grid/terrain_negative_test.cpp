@@ -58,7 +58,11 @@ TEST(terrain_negative, DitchAcrossTheViewIsFound) {
   EXPECT_GE(double(found), 0.95 * double(cells)) << found << " of " << cells;
   // Step bound on the ray straight ahead: zB - zs = 0 - 1.2 (1 - 8.8 / 8.0) = 0.12 m.
   EXPECT_NEAR(ev.at<float>(60, 84), 0.12, 0.01);
-  EXPECT_EQ(positive_in(ev, 0, 16, 0, 12), found);  // nothing outside the ditch
+  // The near lip's row (x 7.9-8.0, where the ground's points stop) belongs to it;
+  // nothing else outside the ditch.
+  size_t lip = 0;
+  EXPECT_GE(double(positive_in(ev, 7.9, 8.0, 4.0, 8.0, &lip)), 0.9 * double(lip));
+  EXPECT_EQ(positive_in(ev, 0, 16, 0, 12), positive_in(ev, 7.9, 8.8, 4.0, 8.0));
 }
 
 TEST(terrain_negative, NarrowHoleIsBelowTheAngularSpan) {

@@ -138,6 +138,50 @@ TEST_P(SadMatcher, BorderWhereTheWindowOrRangeDoesNotFitIsNaN) {
   EXPECT_LT(invalid_fraction(disp, inner), 0.2);
 }
 
+TEST_P(SadMatcher, PartialBorderMatchesWhereTheDisparityFits) {
+  // Top half at disparity 4 (far ground), bottom half at 30 (near ground): left of
+  // x = 30 the bottom half is outside the right image.
+  const int cols = 200, half = 60, far = 4, near = 30;
+  const auto top = test::shifted_texture(half, cols, far, 5), bottom = test::shifted_texture(half, cols, near, 6);
+  cv::Mat left, right;
+  cv::vconcat(top.left, bottom.left, left);
+  cv::vconcat(top.right, bottom.right, right);
+  const DisparityRange range{0, 40};
+  const int rx = 5, sx = is_five(GetParam()) ? 2 * rx : rx, sy = is_five(GetParam()) ? 6 : 3;
+  const int x_full = sx + range.max;
+  const cv::Mat off = make(GetParam(), {"subpixel=none"})->match(left, right, range);
+  const cv::Mat on = make(GetParam(), {"subpixel=none", "partial_border=true"})->match(left, right, range);
+  EXPECT_EQ(invalid_fraction(off, cv::Rect(0, 0, x_full, left.rows)), 1.0);
+  // Columns left of the first where the window fits are still NaN.
+  EXPECT_EQ(invalid_fraction(on, cv::Rect(0, 0, sx, left.rows)), 1.0);
+  // Where the disparity fits (with a window's margin), the border is matched.
+  const Score far_border = score(on, cv::Rect(rx + far + 2, sy, x_full - (rx + far + 2), half - 2 * sy), far);
+  EXPECT_GT(far_border.density, 0.8);
+  EXPECT_GE(far_border.exact, 0.95);
+  const Score near_border = score(on, cv::Rect(near + rx + 2, half + sy, x_full - (near + rx + 2), half - 2 * sy), near);
+  EXPECT_GT(near_border.density, 0.8);
+  EXPECT_GE(near_border.exact, 0.95);
+  // Where it does not, the left-right check (and the range limit) leave NaN, not a wrong match.
+  size_t wrong = 0, total = 0;
+  for (int y = half + sy; y < 2 * half - sy; ++y)
+    for (int x = sx; x < near; ++x, ++total) {
+      const float v = on.at<float>(y, x);
+      wrong += !std::isnan(v) && std::abs(v - near) > 1;
+    }
+  EXPECT_LT(double(wrong) / double(total), 0.03) << wrong << " of " << total;
+  // The full-range columns keep their winners; only the left-right check may
+  // judge differently, as the border's pixels now compete for the right pixels.
+  size_t changed = 0, rechecked = 0;
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = x_full; x < cols; ++x) {
+      const float a = on.at<float>(y, x), b = off.at<float>(y, x);
+      if (std::isnan(a) != std::isnan(b)) ++rechecked;
+      else if (!std::isnan(a) && a != b) ++changed;
+    }
+  EXPECT_EQ(changed, 0u);
+  EXPECT_LT(rechecked, 20u);
+}
+
 TEST_P(SadMatcher, RecoversASubpixelShift) {
   const double d = 5.3;
   const DisparityRange range{0, 16};
@@ -213,6 +257,11 @@ TEST_P(SadMatcher, SimdEqualsScalarBitForBit) {
   sixteen[1] = "texture_threshold=6000";
   sixteen[2] = "max_cost=8000";
   expect_simd_equals_scalar(GetParam(), l16, r16, {0, 20}, sixteen);
+  auto partial = all_checks();
+  partial.push_back("partial_border=true");
+  expect_simd_equals_scalar(GetParam(), pair.left, pair.right, {2, 30}, partial);
+  sixteen.push_back("partial_border=true");
+  expect_simd_equals_scalar(GetParam(), l16, r16, {0, 20}, sixteen);
 }
 
 TEST_P(SadMatcher, OneAndTwoThreadsBitIdentical) {
@@ -223,6 +272,12 @@ TEST_P(SadMatcher, OneAndTwoThreadsBitIdentical) {
   run_with_threads(2, [&] { two = m->match_with_confidence(pair.left, pair.right, {0, 24}); });
   EXPECT_TRUE(test::bit_identical(one.disparity, two.disparity));
   EXPECT_TRUE(test::bit_identical(one.confidence, two.confidence));
+  auto partial = all_checks();
+  partial.push_back("partial_border=true");
+  const auto p = make(GetParam(), partial);
+  run_with_threads(1, [&] { one = p->match_with_confidence(pair.left, pair.right, {0, 24}); });
+  run_with_threads(2, [&] { two = p->match_with_confidence(pair.left, pair.right, {0, 24}); });
+  EXPECT_TRUE(test::bit_identical(one.disparity, two.disparity));
 }
 
 TEST_P(SadMatcher, SixteenBitEqualsEightBitOnEightBitData) {
