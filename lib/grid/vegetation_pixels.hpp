@@ -38,8 +38,8 @@ struct VegetationPixelOptions {
   // an invalid neighbour whose texture is at least invalid_min_texture (8-bit
   // levels) counts as a jump too: the matcher rejected a pixel it had texture
   // to match. Untextured holes (sky, blank walls) do not count. On nir-trail
-  // this lifts the vegetation F1 with configs/nir-ls3.json from 0.14 to 0.84
-  // (half rig) and changes nothing on ground-truth disparity (no textured holes).
+  // this lifts the vegetation F1 with configs/nir-ls3.json (its 9x7 version)
+  // from 0.14 to 0.84 (half rig) and changes nothing on ground-truth disparity (no textured holes).
   bool invalid_is_jump = true;
   double invalid_min_texture = 6.0;
   // Only pixels whose depth Z is at most this are labelled (the texture and the

@@ -259,10 +259,9 @@ TEST(cli_test_terrain_wide, GroundTruthTargetsAndMatcherOutput) {
 }
 
 // The wide rig walking up to the ditch (to 4 m from its near lip), ground truth
-// and nir-ls3 at L1. On the matcher's output the elevation and false-negative
-// targets hold and the ditch is found in part: the issue's 90 % recall is not
-// met (docs/noctua-grid.md, "Terrain on matcher output"); asserted is what
-// the map does now, and that the seen-through rejection is what finds it.
+// and nir-ls3 at L1: on the matcher's output too, every elevation and
+// negative-obstacle target holds, and the seen-through rejection is part of
+// what finds the ditch (docs/noctua-grid.md, "Measured").
 TEST(cli_test_terrain_approach, DitchOnMatcherOutput) {
   const Trail& t = trail("approach");
   TempDir dir;
@@ -284,8 +283,9 @@ TEST(cli_test_terrain_approach, DitchOnMatcherOutput) {
   print(o, "approach, nir-ls3 L1, outlier rejection and age weighting off");
   print(q, "approach, nir-ls3 L1, no seen-through rejection");
   expect_matcher_targets(on, o);
-  EXPECT_GE(double(on.ditch_found), 0.8 * double(on.ditch)) << "issue 7 asks for 0.9";
-  // 86 % with it, 68 % without (the smear older, farther views left in the ditch).
+  EXPECT_GE(double(on.ditch_found), 0.9 * double(on.ditch));
+  // Without the seen-through rejection the smear that older, farther views left
+  // in the ditch stays (94 % with it, 76 % without).
   EXPECT_GT(double(on.ditch_found), double(q.ditch_found) + 0.1 * double(on.ditch));
 }
 
