@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "grid/terrain_cell_view.hpp"
 
 namespace noctua::grid {
 
@@ -190,7 +191,7 @@ TerrainFrameStats TerrainMap::insert_disparity(const cv::Mat& disp, const stereo
     for (size_t i = k * kColumnsPerChunk; i < std::min(dirty_.size(), (k + 1) * kColumnsPerChunk); ++i)
       collapse(pool_[size_t(dirty_[i].first)], dirty_[i].second, cam_pos);
   });
-  if (!dirty_.empty()) update_region(dirty, cam_pos, wc, cam, st);
+  if (!dirty_.empty()) update_region(dirty, cam_pos, wc, cam, disp, st);
   for (const Tile& t : pool_) st.tiles_in_use += t.used;
   return st;
 }
@@ -298,7 +299,7 @@ size_t TerrainMap::see_through(const cv::Rect& cells, const cv::Mat& disp, const
 }
 
 void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& wc,
-                               const stereo::StereoGeometry& cam, TerrainFrameStats& st) {
+                               const stereo::StereoGeometry& cam, const cv::Mat& disp, TerrainFrameStats& st) {
   // Margins: filtered values are exact k cells inside the window, the layers
   // another max(1, R) inside that; write back that inner region (dirty + k + R').
   const int k = opt_.filter.radius, rr = std::max(1, opt_.obstacle_radius_cells);
@@ -353,7 +354,16 @@ void TerrainMap::update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, 
   view.camera_z = cam_pos[2];
   view.az_min = az0 + lo, view.az_max = az0 + hi;
   view.max_range_m = opt_.max_range_m;
-  negative_obstacles(filtered_(inner), bottom_(inner), cls_(inner), res, view, opt_.negative, frame_neg_, negative_scratch_);
+  cell_view_ = cv::Mat();  // only when the hole test is on (it reads the image)
+  if (opt_.negative.max_blind_fraction < 1) {
+    CellViewOptions co;
+    co.resolution_m = res, co.corner = {(win.x + inner.x) * res, (win.y + inner.y) * res};
+    co.max_range_m = opt_.max_range_m, co.subpixel_sigma_px = opt_.subpixel_sigma_px;
+    cell_view_ = TerrainMap::view(15, inner.size(), CV_8UC1), lowest_ = TerrainMap::view(16, inner.size(), CV_32FC1);
+    terrain_cell_view(filtered_(inner), disp, cam, wc, co, cell_view_, lowest_);
+  }
+  negative_obstacles(filtered_(inner), bottom_(inner), cls_(inner), cell_view_, res, view, opt_.negative, frame_neg_,
+                     negative_scratch_);
   // Write back the inner region.
   for (int r = 0; r < inner.height; ++r)
     for (int c = 0; c < inner.width; ++c) {

@@ -130,6 +130,8 @@ struct TerrainOptions {
       Meta("Negative obstacle: no gap starting within this distance behind a positive obstacle on the ray").in("m").range(0, 1e4));
     v("negative_level_tol_m", negative.level_tol_m,
       Meta("Negative obstacle: the cells before and after a gap this close in height are one level (no step-down shadow)").in("m").range(0, 10));
+    v("negative_max_blind_fraction", negative.max_blind_fraction,
+      Meta("Negative obstacle: a gap whose cells the image shows without disparity for more than this share is a hole, no evidence (1 = off)").range(0, 1));
   }
   // Every violation "<prefix><key> = <value>: <why>" (ranges above, min < max
   // range, band a whole number of voxels up to 4096, pool at most 4 GiB).
@@ -204,7 +206,7 @@ class TerrainMap {
   size_t see_through(const cv::Rect& cells, const cv::Mat& disparity, const stereo::StereoGeometry& cam,
                      const Rigid& world_from_camera);
   void update_region(const cv::Rect& dirty, const cv::Vec3d& cam_pos, const Rigid& world_from_camera,
-                     const stereo::StereoGeometry& cam, TerrainFrameStats& st);
+                     const stereo::StereoGeometry& cam, const cv::Mat& disparity, TerrainFrameStats& st);
   double frame_time(int32_t frame) const { return times_[size_t(frame)]; }
 
   TerrainOptions opt_;
@@ -223,7 +225,7 @@ class TerrainMap {
   // Dense per-frame window buffers (reused: no page faults per frame).
   cv::Mat view(int buffer, cv::Size size, int type);  // a header over grow-only buffer `buffer`
   std::vector<std::vector<double>> bufs_;
-  cv::Mat raw_, count_, age_, filtered_, slope_, rough_, step_, cls_, local_min_, frame_neg_, bottom_;
+  cv::Mat raw_, count_, age_, filtered_, slope_, rough_, step_, cls_, local_min_, frame_neg_, bottom_, cell_view_, lowest_;
   TerrainFilterScratch filter_scratch_;
   NegativeScratch negative_scratch_;
 };

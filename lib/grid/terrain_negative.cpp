@@ -48,10 +48,12 @@ struct UnionFind {
 
 }  // namespace
 
-size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& bottom, const cv::Mat& cls, double res, const NegativeView& v,
-                          const NegativeObstacleOptions& o, cv::Mat& evidence, NegativeScratch& s) {
+size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& bottom, const cv::Mat& cls, const cv::Mat& cell_view,
+                          double res, const NegativeView& v, const NegativeObstacleOptions& o, cv::Mat& evidence,
+                          NegativeScratch& s) {
   CV_Assert(elev.type() == CV_32FC1 && cls.type() == CV_8UC1 && elev.size() == cls.size());
   CV_Assert(bottom.type() == CV_32FC1 && bottom.size() == elev.size());
+  CV_Assert(cell_view.empty() || (cell_view.type() == CV_8UC1 && cell_view.size() == elev.size()));
   evidence.create(elev.size(), CV_32FC1);
   evidence.setTo(cv::Scalar(NAN));
   const double fov = v.az_max - v.az_min;
@@ -71,10 +73,16 @@ size_t negative_obstacles(const cv::Mat& elev, const cv::Mat& bottom, const cv::
       walk(v.origin, dx, dy, lo, std::min(hi, v.max_range_m), res, [&](int r, int c, double te, double tx) {
         const float z = inside(r, c) ? elev.at<float>(r, c) : NAN;
         if (!std::isfinite(z)) {
-          if (ray.has_a && ray.gap_start < 0) ray.gap_start = float(te);
+          if (ray.has_a && ray.gap_start < 0) ray.gap_start = float(te), ray.blind = ray.past = 0;
+          if (ray.gap_start >= 0 && !cell_view.empty() && inside(r, c)) {
+            const auto seen = CellView(cell_view.at<uint8_t>(r, c));
+            ray.blind += seen == CellView::blind, ray.past += seen == CellView::past;
+          }
           return;
         }
-        if (ray.has_a && ray.gap_start >= 0 && ray.gap_start - ray.last_positive > o.suppress_m) {
+        // A hole in this frame's image says nothing either way: no evidence.
+        const bool hole = ray.blind > o.max_blind_fraction * (ray.blind + ray.past);
+        if (ray.has_a && ray.gap_start >= 0 && ray.gap_start - ray.last_positive > o.suppress_m && !hole) {
           const double zs = v.camera_z + (ray.za - v.camera_z) * te / ray.da;
           const float step = float(z - zs);
           const double d_star = ray.za - z > o.level_tol_m && ray.za < v.camera_z

@@ -23,8 +23,14 @@
 // the matcher's range error, the lip's points often spill into the first cell
 // beyond the lip).
 // A gap is a candidate when its part beyond d* is at least min_gap_m long, its
-// step bound at least min_step_m, and the ray did not pass over a positive
-// obstacle within suppress_m before the gap (the shadow of a rock is not a ditch).
+// step bound at least min_step_m, the ray did not pass over a positive
+// obstacle within suppress_m before the gap (the shadow of a rock is not a ditch),
+// and the frame's image does not show the gap as a hole: `view` marks each
+// unknown cell the camera looked at this frame as blind (the pixels at the
+// cell's ground hypothesis have no disparity: the matcher failed there) or past
+// (they see something farther: the terrain really is hidden or lower); a gap
+// with more blind cells than max_blind_fraction of its blind and past ones is
+// the matcher's hole, not a drop, and leaves no evidence at all.
 // Candidates of neighbouring rays (azimuths within 1.5 ray spacings) whose
 // distance intervals overlap (within one cell) form one obstacle; it is accepted
 // when it spans at least min_span_deg of azimuth as seen by the camera.
@@ -50,7 +56,14 @@ struct NegativeObstacleOptions {
   double min_span_deg = 5;    // smallest azimuth span as seen by the camera
   double suppress_m = 1.0;    // no gap starting this close behind a positive obstacle
   double level_tol_m = 0.06;  // A and B this close in height are one ground level
+  // Of a gap's cells the image saw, the share without disparity above which it is
+  // a hole (1 = off: every gap is evidence). 0.5 removes most false drops on
+  // noisy matcher output and costs ditch recall where the image is blind too.
+  double max_blind_fraction = 1.0;
 };
+
+// What the frame's image shows at an unknown cell (the `view` input).
+enum class CellView : uint8_t { unseen = 0, past = 1, blind = 2 };
 
 // Where the camera is, relative to the window: `origin` in metres from the
 // window's corner (x along columns, y along rows), height zc (map z), azimuths
@@ -67,6 +80,7 @@ struct NegativeScratch {
   struct Ray {
     bool has_a = false;
     int ar = 0, ac = 0;  // A's cell
+    int blind = 0, past = 0;  // the open gap's cells by CellView
     float za = 0, da = 0, gap_start = -1, last_positive = -1e30f;
   };
   struct Gap {
@@ -81,10 +95,11 @@ struct NegativeScratch {
 };
 
 // elevation CV_32FC1 (NaN unknown), bottom CV_32FC1 (each cell's lowest point
-// height), classes CV_8UC1 (TerrainClass) of one window of cell edge `resolution_m`. Writes `evidence` (CV_32FC1, as above); returns the
-// number of cells with a positive step bound.
-size_t negative_obstacles(const cv::Mat& elevation, const cv::Mat& bottom, const cv::Mat& classes, double resolution_m,
-                          const NegativeView& view, const NegativeObstacleOptions& options, cv::Mat& evidence,
-                          NegativeScratch& scratch);
+// height), classes CV_8UC1 (TerrainClass), cell_view CV_8UC1 (CellView; empty:
+// all unseen) of one window of cell edge `resolution_m`. Writes `evidence`
+// (CV_32FC1, as above); returns the number of cells with a positive step bound.
+size_t negative_obstacles(const cv::Mat& elevation, const cv::Mat& bottom, const cv::Mat& classes,
+                          const cv::Mat& cell_view, double resolution_m, const NegativeView& view,
+                          const NegativeObstacleOptions& options, cv::Mat& evidence, NegativeScratch& scratch);
 
 }  // namespace noctua::grid

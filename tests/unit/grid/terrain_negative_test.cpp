@@ -16,6 +16,7 @@ constexpr double kRes = 0.1;
 // A 16 x 12 m window of flat ground at z = 0, observed from x = 1 to 14 m; the
 // camera at (0, 6) m, 1.2 m high, looking along +x with a 60-degree field of view.
 struct World {
+  cv::Mat cell_view;  // empty: nothing seen this frame
   cv::Mat elev = cv::Mat(120, 160, CV_32FC1, cv::Scalar(NAN));
   cv::Mat cls = cv::Mat(120, 160, CV_8UC1, cv::Scalar(uint8_t(TerrainClass::unknown)));
   NegativeView view;
@@ -27,6 +28,12 @@ struct World {
     view.az_min = -CV_PI / 6, view.az_max = CV_PI / 6;
     view.max_range_m = 15;
   }
+  // What the image showed at cells x in [x0, x1), y in [y0, y1).
+  void look(double x0, double x1, double y0, double y1, CellView v) {
+    if (cell_view.empty()) cell_view = cv::Mat::zeros(elev.size(), CV_8UC1);
+    cell_view(cv::Range(int(y0 / kRes + 0.5), int(y1 / kRes + 0.5)), cv::Range(int(x0 / kRes + 0.5), int(x1 / kRes + 0.5)))
+        .setTo(uint8_t(v));
+  }
   // Unknown cells x in [x0, x1), y in [y0, y1) (metres in the window).
   void hide(double x0, double x1, double y0, double y1) {
     for (int r = int(y0 / kRes + 0.5); r < int(y1 / kRes + 0.5); ++r)
@@ -36,7 +43,7 @@ struct World {
   cv::Mat run(const NegativeObstacleOptions& o = {}) {
     cv::Mat ev;
     NegativeScratch s;
-    negative_obstacles(elev, elev, cls, kRes, view, o, ev, s);
+    negative_obstacles(elev, elev, cls, cell_view, kRes, view, o, ev, s);
     return ev;
   }
 };
@@ -63,6 +70,24 @@ TEST(terrain_negative, DitchAcrossTheViewIsFound) {
   size_t lip = 0;
   EXPECT_GE(double(positive_in(ev, 7.9, 8.0, 4.0, 8.0, &lip)), 0.9 * double(lip));
   EXPECT_EQ(positive_in(ev, 0, 16, 0, 12), positive_in(ev, 7.9, 8.8, 4.0, 8.0));
+}
+
+TEST(terrain_negative, AGapTheImageShowsAsAHoleIsNoEvidence) {
+  World w;
+  w.hide(8.0, 8.8, 4.0, 8.0);
+  w.look(8.0, 8.8, 4.0, 8.0, CellView::blind);  // the matcher left these pixels without disparity
+  NegativeObstacleOptions o;
+  EXPECT_GT(positive_in(w.run(o), 8.0, 8.8, 4.0, 8.0), 0u);  // off by default: every gap is evidence
+  o.max_blind_fraction = 0.5;
+  cv::Mat ev = w.run(o);
+  EXPECT_EQ(positive_in(ev, 0, 16, 0, 12), 0u);
+  EXPECT_TRUE(std::isnan(ev.at<float>(60, 84)));  // no evidence, not "no ditch"
+  // Seen past (the far wall beyond the hidden cells), or blind in a minority of
+  // its cells: a ditch.
+  w.look(8.0, 8.8, 4.0, 8.0, CellView::past);
+  w.look(8.0, 8.3, 4.0, 8.0, CellView::blind);
+  size_t cells = 0;
+  EXPECT_GE(double(positive_in(w.run(o), 8.0, 8.8, 4.0, 8.0, &cells)), 0.95 * double(cells));
 }
 
 TEST(terrain_negative, NarrowHoleIsBelowTheAngularSpan) {
