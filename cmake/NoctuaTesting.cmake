@@ -7,10 +7,11 @@
 function(noctua_add_test name)
   cmake_parse_arguments(T "GUARDED" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  # Unity build: the test sources of one executable instantiate the same GoogleTest,
-  # nlohmann-json and OpenCV templates; compiling them together in batches of
-  # four roughly halves their compile time (the largest part of a CI build).
-  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  # In a unity build (scripts/build.sh), test sources compile in batches of four:
+  # they instantiate the same GoogleTest, nlohmann-json and OpenCV templates
+  # (four cli tests: 36.7 s of compile apart, 21.1 s together); four keeps both
+  # cores busy on the smaller test executables.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD_BATCH_SIZE 4)
   if(T_GUARDED)
     # Compiled once (an object library) rather than once per test executable.
     if(NOT TARGET noctua_test_guard)

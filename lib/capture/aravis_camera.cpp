@@ -23,7 +23,7 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr const char* kStage = "aravis";
+constexpr const char* kAravisStage = "aravis";
 // A stream silent this long gets the device probed (and probed again after each
 // further silent second): short enough to stop within ~2 s of a camera dying,
 // long enough that a probe per second costs nothing.
@@ -164,13 +164,13 @@ class AravisCamera final : public CameraSource {
     if (!stream_) create_stream();
     GErr e;
     arv_camera_start_acquisition(camera_, e.out());
-    if (e) throw_runtime(kStage, label_, "cannot start acquisition: " + e.message());
+    if (e) throw_runtime(kAravisStage, label_, "cannot start acquisition: " + e.message());
     streaming_ = true;
     last_seen_ = last_probe_ = Clock::now();
   }
 
   std::optional<RawFrame> next(std::chrono::milliseconds timeout) override {
-    if (!streaming_) throw_runtime(kStage, label_, "next() called before start()");
+    if (!streaming_) throw_runtime(kAravisStage, label_, "next() called before start()");
     const auto deadline = Clock::now() + timeout;
     for (;;) {
       // Set by the heartbeat's control-lost signal or by a failed software trigger's probe.
@@ -246,7 +246,7 @@ class AravisCamera final : public CameraSource {
       lost_ = true;
       return;
     }
-    throw_runtime(kStage, label_, "software trigger failed: " + e.message());
+    throw_runtime(kAravisStage, label_, "software trigger failed: " + e.message());
   }
 
   json applied_settings() const override { return applied_; }
@@ -258,7 +258,7 @@ class AravisCamera final : public CameraSource {
   }
 
   [[noreturn]] void reject(const std::string& key, const std::string& value, const std::string& why) const {
-    throw_usage(kStage, label_, key, value, why);
+    throw_usage(kAravisStage, label_, key, value, why);
   }
   void check(const GErr& e, const std::string& key, const std::string& value) const {
     if (e) reject(key, value, "the camera refused it: " + e.message());
@@ -310,7 +310,7 @@ class AravisCamera final : public CameraSource {
     configure_transport();
     if (has("AcquisitionMode")) {
       arv_camera_set_acquisition_mode(camera_, ARV_ACQUISITION_MODE_CONTINUOUS, e.out());
-      if (e) throw_runtime(kStage, label_, "cannot select continuous acquisition: " + e.message());
+      if (e) throw_runtime(kAravisStage, label_, "cannot select continuous acquisition: " + e.message());
     }
     has_temperature_ = has("DeviceTemperature");
   }
@@ -332,7 +332,7 @@ class AravisCamera final : public CameraSource {
       check(e, "pixel_format", want);
     }
     const ArvPixelFormat current = arv_camera_get_pixel_format(camera_, e.out());
-    if (e) throw_runtime(kStage, label_, "cannot read the pixel format: " + e.message());
+    if (e) throw_runtime(kAravisStage, label_, "cannot read the pixel format: " + e.message());
     format_ = pixel_format_by_value(static_cast<uint32_t>(current));
     if (!format_) {
       const char* name = arv_camera_get_pixel_format_as_string(camera_, e.out());
@@ -405,14 +405,14 @@ class AravisCamera final : public CameraSource {
       check(e, "packet_size", std::to_string(*config_.packet_size));
     } else {
       arv_camera_gv_auto_packet_size(camera_, e.out());
-      if (e) throw_runtime(kStage, label_, "packet size negotiation failed: " + e.message());
+      if (e) throw_runtime(kAravisStage, label_, "packet size negotiation failed: " + e.message());
     }
   }
 
   void create_stream() {
     GErr e;
     stream_ = arv_camera_create_stream(camera_, nullptr, nullptr, e.out());
-    if (!stream_) throw_runtime(kStage, label_, "cannot open the stream: " + e.message());
+    if (!stream_) throw_runtime(kAravisStage, label_, "cannot open the stream: " + e.message());
     if (ARV_IS_GV_STREAM(stream_)) {
       g_object_set(stream_, "packet-resend",
                    config_.packet_resend ? ARV_GV_STREAM_PACKET_RESEND_ALWAYS : ARV_GV_STREAM_PACKET_RESEND_NEVER, nullptr);
@@ -428,7 +428,7 @@ class AravisCamera final : public CameraSource {
       if (name == "n_missing_packets") missing_info_ = static_cast<int>(i);
     }
     const guint payload = arv_camera_get_payload(camera_, e.out());
-    if (e || payload == 0) throw_runtime(kStage, label_, "cannot read the payload size: " + e.message());
+    if (e || payload == 0) throw_runtime(kAravisStage, label_, "cannot read the payload size: " + e.message());
     // Enough buffers to ride out a stall of the reader (~128 MiB, 4..32 buffers).
     const size_t count = std::clamp<size_t>((size_t{128} << 20) / payload, 4, 32);
     for (size_t i = 0; i < count; ++i) arv_stream_push_buffer(stream_, arv_buffer_new_allocate(payload));
@@ -512,7 +512,7 @@ class AravisCamera final : public CameraSource {
     if (!f) {
       std::ostringstream s;
       s << "the camera sent pixel format 0x" << std::hex << pf << ", not the configured " << format_->name;
-      throw_runtime(kStage, label_, s.str());
+      throw_runtime(kAravisStage, label_, s.str());
     }
     const int w = arv_buffer_get_image_width(buffer), h = arv_buffer_get_image_height(buffer);
     gint x_padding = 0, y_padding = 0;
@@ -682,7 +682,7 @@ std::unique_ptr<CameraSource> open_aravis_camera(const CameraConfig& config) {
   } else {
     std::string wanted = !config.serial.empty() ? "serial \"" + config.serial + "\"" : "";
     if (!config.id.empty()) wanted += (wanted.empty() ? "" : " and ") + std::string("id \"") + config.id + "\"";
-    throw Error(ExitCode::kRuntime, std::string(kStage) + ": camera \"" + config.name + "\": no camera with " +
+    throw Error(ExitCode::kRuntime, std::string(kAravisStage) + ": camera \"" + config.name + "\": no camera with " +
                                         (wanted.empty() ? std::string("any id") : wanted) +
                                         " (found: " + describe_found(devices) + ")");
   }
@@ -693,7 +693,7 @@ std::unique_ptr<CameraSource> open_aravis_camera(const CameraConfig& config) {
     discovered(true);
     camera = arv_camera_new(found.id.c_str(), e.out());
   }
-  if (!camera) throw_runtime(kStage, "camera \"" + config.name + "\" (" + found.id + ")", "cannot open: " + e.message());
+  if (!camera) throw_runtime(kAravisStage, "camera \"" + config.name + "\" (" + found.id + ")", "cannot open: " + e.message());
   if (found.serial.empty()) {
     // Opened by address without discovery: fill in what the device says about itself.
     GErr ignored;

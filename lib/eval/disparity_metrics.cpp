@@ -15,7 +15,7 @@ namespace noctua::eval {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-const char* const kStage = "eval";
+const char* const kEvalStage = "eval";
 
 std::string size_string(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows);
@@ -46,23 +46,23 @@ nlohmann::json number_or_null(double v) {
 }
 
 const nlohmann::json& require_key(const nlohmann::json& j, const std::string& key) {
-  if (!j.is_object()) throw_runtime(kStage, "", "metrics JSON is not an object");
+  if (!j.is_object()) throw_runtime(kEvalStage, "", "metrics JSON is not an object");
   auto it = j.find(key);
-  if (it == j.end()) throw_runtime(kStage, "", "metrics JSON has no key '" + key + "'");
+  if (it == j.end()) throw_runtime(kEvalStage, "", "metrics JSON has no key '" + key + "'");
   return *it;
 }
 
 double read_double(const nlohmann::json& j, const std::string& key) {
   const nlohmann::json& v = require_key(j, key);
   if (v.is_null()) return kNaN;
-  if (!v.is_number()) throw_runtime(kStage, "", "metrics JSON key '" + key + "' is not a number");
+  if (!v.is_number()) throw_runtime(kEvalStage, "", "metrics JSON key '" + key + "' is not a number");
   return v.get<double>();
 }
 
 std::int64_t read_count(const nlohmann::json& j, const std::string& key) {
   const nlohmann::json& v = require_key(j, key);
   if (!v.is_number_integer()) {
-    throw_runtime(kStage, "", "metrics JSON key '" + key + "' is not an integer count");
+    throw_runtime(kEvalStage, "", "metrics JSON key '" + key + "' is not an integer count");
   }
   return v.get<std::int64_t>();
 }
@@ -100,7 +100,7 @@ void MetricsOptions::validate() const {
     violations.push_back("MetricsOptions::kitti_rel = " + number_string(kitti_rel) +
                          ": Violated constraint: finite and >= 0");
   }
-  throw_violations(kStage, violations);
+  throw_violations(kEvalStage, violations);
 }
 
 std::string threshold_key(double threshold) {
@@ -143,7 +143,7 @@ void check_disparity_inputs(const std::string& stage, const cv::Mat& est, const 
 
 FrameMetrics compute_metrics(const cv::Mat& est, const cv::Mat& gt, const cv::Mat& mask,
                              const MetricsOptions& options) {
-  check_disparity_inputs(kStage, est, gt, mask);
+  check_disparity_inputs(kEvalStage, est, gt, mask);
   options.validate();
 
   // The devkit interpolates the whole estimate, not only the evaluated pixels, so
@@ -185,7 +185,7 @@ FrameMetrics compute_metrics(const cv::Mat& est, const cv::Mat& gt, const cv::Ma
     }
   }
   if (n_eval == 0) {
-    throw_usage(kStage, "", "", "",
+    throw_usage(kEvalStage, "", "", "",
                 "no pixel to evaluate: the ground truth has no finite value" +
                     std::string(mask.empty() ? "" : " inside the mask"));
   }
@@ -257,7 +257,7 @@ void from_json(const nlohmann::json& j, FrameMetrics& m) {
     char* end = nullptr;
     const double value = std::strtod(t.c_str(), &end);
     if (t.empty() || *end != '\0') {
-      throw_runtime(kStage, "", "metrics JSON key '" + key + "' does not end in a number");
+      throw_runtime(kEvalStage, "", "metrics JSON key '" + key + "' does not end in a number");
     }
     thresholds.emplace_back(value, t);
   }
@@ -287,7 +287,7 @@ void from_json(const nlohmann::json& j, FrameMetrics& m) {
 }
 
 AggregateMetrics aggregate(const std::vector<FrameMetrics>& frames) {
-  if (frames.empty()) throw_usage(kStage, "", "", "", "cannot aggregate zero frames");
+  if (frames.empty()) throw_usage(kEvalStage, "", "", "", "cannot aggregate zero frames");
   const FrameMetrics& first = frames.front();
   for (size_t f = 1; f < frames.size(); ++f) {
     bool same = frames[f].bad.size() == first.bad.size();
@@ -295,7 +295,7 @@ AggregateMetrics aggregate(const std::vector<FrameMetrics>& frames) {
       same = frames[f].bad[i].threshold == first.bad[i].threshold;
     }
     if (!same) {
-      throw_usage(kStage, "", "frame", std::to_string(f),
+      throw_usage(kEvalStage, "", "frame", std::to_string(f),
                   "bad-pixel thresholds differ from those of frame 0; score every frame "
                   "with the same MetricsOptions");
     }

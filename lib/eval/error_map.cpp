@@ -14,7 +14,7 @@ namespace noctua::eval {
 
 namespace {
 
-const char* const kStage = "error_map";
+const char* const kErrorMapStage = "error_map";
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 constexpr double kFontScale = 0.4;
 constexpr int kThickness = 1;
@@ -59,7 +59,7 @@ int layout(std::vector<LegendEntry>& entries, int width) {
 
 void check_threshold(double t) {
   if (!std::isfinite(t) || t <= 0.0) {
-    throw_usage(kStage, "", "bad_threshold", std::to_string(t), "must be finite and > 0");
+    throw_usage(kErrorMapStage, "", "bad_threshold", std::to_string(t), "must be finite and > 0");
   }
 }
 
@@ -73,7 +73,7 @@ int error_map_legend_height(int width, double bad_threshold) {
 
 cv::Mat render_error_map(const cv::Mat& est, const cv::Mat& gt, const cv::Mat& mask,
                          double bad_threshold) {
-  check_disparity_inputs(kStage, est, gt, mask);
+  check_disparity_inputs(kErrorMapStage, est, gt, mask);
   check_threshold(bad_threshold);
   std::vector<LegendEntry> entries = legend_entries(bad_threshold);
   const int legend_h = layout(entries, est.cols) * kLineHeight + kMargin;

@@ -14,7 +14,7 @@ namespace noctua::eval {
 
 namespace {
 
-const char* const kStage = "regression";
+const char* const kRegressionStage = "regression";
 
 std::string fmt(double v) {
   char buf[64];
@@ -25,10 +25,10 @@ std::string fmt(double v) {
 std::string signed_fmt(double v) { return (v >= 0 ? "+" : "") + fmt(v); }
 
 const nlohmann::json& aggregate_of(const nlohmann::json& doc, const std::string& name) {
-  if (!doc.is_object()) throw_runtime(kStage, name, "metrics document is not a JSON object");
+  if (!doc.is_object()) throw_runtime(kRegressionStage, name, "metrics document is not a JSON object");
   auto it = doc.find("aggregate");
   if (it == doc.end() || !it->is_object()) {
-    throw_runtime(kStage, name, "metrics document has no \"aggregate\" object");
+    throw_runtime(kRegressionStage, name, "metrics document has no \"aggregate\" object");
   }
   return *it;
 }
@@ -41,18 +41,18 @@ std::map<std::string, const nlohmann::json*> frames_of(const nlohmann::json& doc
   auto it = doc.find("frames");
   has_frames = it != doc.end();
   if (!has_frames) return out;
-  if (!it->is_array()) throw_runtime(kStage, name, "\"frames\" is not an array");
+  if (!it->is_array()) throw_runtime(kRegressionStage, name, "\"frames\" is not an array");
   for (size_t i = 0; i < it->size(); ++i) {
     const nlohmann::json& f = (*it)[i];
     const std::string where = "frames[" + std::to_string(i) + "]";
     if (!f.is_object() || !f.contains("id") || !f["id"].is_string()) {
-      throw_runtime(kStage, name, where + " has no string \"id\"");
+      throw_runtime(kRegressionStage, name, where + " has no string \"id\"");
     }
     if (!f.contains("metrics") || !f["metrics"].is_object()) {
-      throw_runtime(kStage, name, where + " has no \"metrics\" object");
+      throw_runtime(kRegressionStage, name, where + " has no \"metrics\" object");
     }
     if (!out.emplace(f["id"].get<std::string>(), &f["metrics"]).second) {
-      throw_runtime(kStage, name, where + ": frame id \"" + f["id"].get<std::string>() +
+      throw_runtime(kRegressionStage, name, where + ": frame id \"" + f["id"].get<std::string>() +
                                       "\" appears twice");
     }
   }
@@ -71,27 +71,27 @@ std::vector<Tolerance> parse_tolerances(const std::vector<std::string>& specs) {
   for (const std::string& spec : specs) {
     const size_t eq = spec.find('=');
     if (eq == std::string::npos) {
-      throw_usage(kStage, "", "tolerance", spec, "expected METRIC=VALUE, e.g. bad_2.0=0.1");
+      throw_usage(kRegressionStage, "", "tolerance", spec, "expected METRIC=VALUE, e.g. bad_2.0=0.1");
     }
     const std::string metric = spec.substr(0, eq);
     const std::string value = spec.substr(eq + 1);
     for (char c : spec) {
       if (std::isspace(static_cast<unsigned char>(c))) {
-        throw_usage(kStage, "", "tolerance", spec, "whitespace is not allowed in METRIC=VALUE");
+        throw_usage(kRegressionStage, "", "tolerance", spec, "whitespace is not allowed in METRIC=VALUE");
       }
     }
-    if (metric.empty()) throw_usage(kStage, "", "tolerance", spec, "the metric name is empty");
+    if (metric.empty()) throw_usage(kRegressionStage, "", "tolerance", spec, "the metric name is empty");
     char* end = nullptr;
     const double v = std::strtod(value.c_str(), &end);
     if (value.empty() || *end != '\0') {
-      throw_usage(kStage, "", "tolerance." + metric, value, "not a number");
+      throw_usage(kRegressionStage, "", "tolerance." + metric, value, "not a number");
     }
     if (!std::isfinite(v) || v < 0.0) {
-      throw_usage(kStage, "", "tolerance." + metric, value,
+      throw_usage(kRegressionStage, "", "tolerance." + metric, value,
                   "Violated constraint: finite and >= 0 (tolerances are one-sided)");
     }
     if (!seen.insert(metric).second) {
-      throw_usage(kStage, "", "tolerance." + metric, value, "metric is given more than once");
+      throw_usage(kRegressionStage, "", "tolerance." + metric, value, "metric is given more than once");
     }
     out.push_back({metric, v});
   }

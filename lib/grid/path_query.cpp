@@ -10,7 +10,7 @@
 namespace noctua::grid {
 namespace {
 
-const char* kStage = "path query";
+const char* kPathQueryStage = "path query";
 
 std::string num(double v) {
   std::ostringstream s;
@@ -20,7 +20,7 @@ std::string num(double v) {
 
 cv::Point2d parse_point(const nlohmann::json& p, const std::string& source, const std::string& key) {
   if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-    throw_usage(kStage, source, key, p.dump(), "must be [x, y] (two numbers, metres)");
+    throw_usage(kPathQueryStage, source, key, p.dump(), "must be [x, y] (two numbers, metres)");
   return {p[0].get<double>(), p[1].get<double>()};
 }
 
@@ -74,19 +74,19 @@ Path path_from_json(const nlohmann::json& j, const std::string& source) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it)
       if (it.key() != "points" && it.key() != "footprint_m")
-        throw_usage(kStage, source, it.key(), it.value().dump(), "unknown key (a path has points, footprint_m)");
-    if (!j.contains("points")) throw_usage(kStage, source, "points", "missing", "a path needs its points");
+        throw_usage(kPathQueryStage, source, it.key(), it.value().dump(), "unknown key (a path has points, footprint_m)");
+    if (!j.contains("points")) throw_usage(kPathQueryStage, source, "points", "missing", "a path needs its points");
     pts = &j["points"];
     if (j.contains("footprint_m")) {
       const auto& f = j["footprint_m"];
       if (!f.is_number() || !std::isfinite(f.get<double>()) || f.get<double>() < 0)
-        throw_usage(kStage, source, "footprint_m", f.dump(), "must be a number >= 0 (metres)");
+        throw_usage(kPathQueryStage, source, "footprint_m", f.dump(), "must be a number >= 0 (metres)");
       path.footprint_m = f.get<double>();
     }
   }
   if (!pts->is_array())
-    throw_usage(kStage, source, "points", pts->dump(), "must be an array of [x, y] map points");
-  if (pts->empty()) throw_usage(kStage, source, "points", "[]", "empty path");
+    throw_usage(kPathQueryStage, source, "points", pts->dump(), "must be an array of [x, y] map points");
+  if (pts->empty()) throw_usage(kPathQueryStage, source, "points", "[]", "empty path");
   for (size_t i = 0; i < pts->size(); ++i)
     path.points.push_back(parse_point((*pts)[i], source, "points[" + std::to_string(i) + "]"));
   return path;
@@ -119,20 +119,20 @@ PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::M
   const cv::Size size(w.cols, w.rows);
   if (!(w.resolution > 0) || w.cols <= 0 || w.rows <= 0 || step.type() != CV_32FC1 || step.size() != size ||
       classes.type() != CV_8UC1 || classes.size() != size)
-    throw_usage(kStage, source, "map", std::to_string(w.cols) + "x" + std::to_string(w.rows),
+    throw_usage(kPathQueryStage, source, "map", std::to_string(w.cols) + "x" + std::to_string(w.rows),
                 "step_height (32F) and classes (8U) must be the window's size");
-  if (path.points.empty()) throw_usage(kStage, source, "points", "[]", "empty path");
+  if (path.points.empty()) throw_usage(kPathQueryStage, source, "points", "[]", "empty path");
   if (!(std::isfinite(path.footprint_m) && path.footprint_m >= 0))
-    throw_usage(kStage, source, "footprint_m", num(path.footprint_m), "must be finite and >= 0");
+    throw_usage(kPathQueryStage, source, "footprint_m", num(path.footprint_m), "must be finite and >= 0");
   // Cell units: u = (x - x0) / res, so cell (r, c) is the square [c, c+1] x [r, r+1].
   std::vector<cv::Point2d> p;
   for (size_t i = 0; i < path.points.size(); ++i) {
     const cv::Point2d q = path.points[i];
     const std::string key = "points[" + std::to_string(i) + "]", val = "[" + num(q.x) + ", " + num(q.y) + "]";
-    if (!std::isfinite(q.x) || !std::isfinite(q.y)) throw_usage(kStage, source, key, val, "not a finite point");
+    if (!std::isfinite(q.x) || !std::isfinite(q.y)) throw_usage(kPathQueryStage, source, key, val, "not a finite point");
     const cv::Point2d u((q.x - w.x0) / w.resolution, (q.y - w.y0) / w.resolution);
     if (!(u.x >= 0 && u.y >= 0 && u.x < w.cols && u.y < w.rows))
-      throw_usage(kStage, source, key, val,
+      throw_usage(kPathQueryStage, source, key, val,
                   "outside the map (x in [" + num(w.x0) + ", " + num(w.x0 + w.cols * w.resolution) + "), y in [" +
                       num(w.y0) + ", " + num(w.y0 + w.rows * w.resolution) + "))");
     p.push_back(u);
@@ -172,7 +172,7 @@ PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::M
     if (w.contains(c.row, c.col)) {
       const uint8_t code = classes.at<uint8_t>(c.row, c.col);
       if (code > uint8_t(TerrainClass::sparse_vegetation))
-        throw_usage(kStage, source, "classes", std::to_string(code),
+        throw_usage(kPathQueryStage, source, "classes", std::to_string(code),
                     "not a TerrainClass code (0-4) at row " + std::to_string(c.row) + ", col " + std::to_string(c.col));
       k = TerrainClass(code);
       h = step.at<float>(c.row, c.col);

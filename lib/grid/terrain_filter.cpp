@@ -8,14 +8,14 @@
 namespace noctua::grid {
 
 namespace {
-constexpr int kRowsPerChunk = 32;
-constexpr int kColsPerChunk = 64;
+constexpr int kFilterRowsPerChunk = 32;
+constexpr int kFilterColsPerChunk = 64;
 
 template <class Fn>
 void for_row_chunks(int rows, Fn&& fn) {
-  const size_t chunks = size_t((rows + kRowsPerChunk - 1) / kRowsPerChunk);
+  const size_t chunks = size_t((rows + kFilterRowsPerChunk - 1) / kFilterRowsPerChunk);
   parallel_for_each_index(chunks, [&](size_t k) {
-    const int r0 = int(k) * kRowsPerChunk, r1 = std::min(rows, r0 + kRowsPerChunk);
+    const int r0 = int(k) * kFilterRowsPerChunk, r1 = std::min(rows, r0 + kFilterRowsPerChunk);
     for (int r = r0; r < r1; ++r) fn(r);
   });
 }
@@ -59,10 +59,10 @@ void age_weighted_filter(const cv::Mat& elev, const cv::Mat& count, const cv::Ma
   });
   // Vertical running sums of the row sums, down fixed chunks of columns (each
   // chunk carries its own sums: chunking, not the thread count, fixes the result).
-  const size_t col_chunks = size_t((cols + kColsPerChunk - 1) / kColsPerChunk);
+  const size_t col_chunks = size_t((cols + kFilterColsPerChunk - 1) / kFilterColsPerChunk);
   parallel_for_each_index(col_chunks, [&](size_t q) {
-    const int c0 = int(q) * kColsPerChunk, c1 = std::min(cols, c0 + kColsPerChunk);
-    double sw[kColsPerChunk] = {}, swe[kColsPerChunk] = {};
+    const int c0 = int(q) * kFilterColsPerChunk, c1 = std::min(cols, c0 + kFilterColsPerChunk);
+    double sw[kFilterColsPerChunk] = {}, swe[kFilterColsPerChunk] = {};
     for (int r = 0; r < std::min(k, rows); ++r)
       for (int c = c0; c < c1; ++c) sw[c - c0] += s.row_w.ptr<double>(r)[c], swe[c - c0] += s.row_we.ptr<double>(r)[c];
     for (int r = 0; r < rows; ++r) {

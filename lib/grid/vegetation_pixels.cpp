@@ -12,7 +12,7 @@
 namespace noctua::grid {
 namespace {
 
-const char* kStage = "vegetation";
+const char* kVegetationStage = "vegetation";
 // Fixed row chunks: the split does not depend on the thread count, and each
 // chunk writes only its own rows.
 constexpr int kChunkRows = 32;
@@ -88,10 +88,10 @@ std::vector<std::string> VegetationPixelOptions::violations(const std::string& p
 
 void texture_measure(const cv::Mat& image, double full_scale, int ww, int wh, cv::Mat& out) {
   if (image.channels() != 1 || (image.depth() != CV_8U && image.depth() != CV_16U && image.depth() != CV_32F))
-    throw_usage(kStage, "", "image", "type " + std::to_string(image.type()), "must be one channel 8U, 16U or 32F");
-  if (!(std::isfinite(full_scale) && full_scale > 0)) throw_usage(kStage, "", "full_scale", str(full_scale), "must be > 0");
+    throw_usage(kVegetationStage, "", "image", "type " + std::to_string(image.type()), "must be one channel 8U, 16U or 32F");
+  if (!(std::isfinite(full_scale) && full_scale > 0)) throw_usage(kVegetationStage, "", "full_scale", str(full_scale), "must be > 0");
   if (ww < 1 || wh < 1 || ww % 2 == 0 || wh % 2 == 0)
-    throw_usage(kStage, "", "window", std::to_string(ww) + "x" + std::to_string(wh), "sides must be odd and >= 1");
+    throw_usage(kVegetationStage, "", "window", std::to_string(ww) + "x" + std::to_string(wh), "sides must be odd and >= 1");
   out.create(image.size(), CV_32F);
   const double scale = 255.0 / full_scale;
   const int chunks = (image.rows + kChunkRows - 1) / kChunkRows;
@@ -106,12 +106,12 @@ void texture_measure(const cv::Mat& image, double full_scale, int ww, int wh, cv
 void label_vegetation_pixels(const cv::Mat& left, double full_scale, const cv::Mat& disparity,
                              const stereo::StereoGeometry& g, const VegetationPixelOptions& o, cv::Mat& texture,
                              cv::Mat& labels) {
-  throw_violations(kStage, g.violations());
-  throw_violations(kStage, o.violations());
+  throw_violations(kVegetationStage, g.violations());
+  throw_violations(kVegetationStage, o.violations());
   if (disparity.type() != CV_32FC1)
-    throw_usage(kStage, "", "disparity", "type " + std::to_string(disparity.type()), "must be CV_32FC1");
+    throw_usage(kVegetationStage, "", "disparity", "type " + std::to_string(disparity.type()), "must be CV_32FC1");
   if (left.size() != disparity.size())
-    throw_usage(kStage, "", "left", std::to_string(left.cols) + "x" + std::to_string(left.rows),
+    throw_usage(kVegetationStage, "", "left", std::to_string(left.cols) + "x" + std::to_string(left.rows),
                 "differs from the disparity's " + std::to_string(disparity.cols) + "x" +
                     std::to_string(disparity.rows));
   texture_measure(left, full_scale, o.window_width, o.window_height, texture);

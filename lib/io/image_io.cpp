@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "core/error.hpp"
+#include "io/file_extension.hpp"
 #include "io/atomic_file.hpp"
 #include "io/netpbm.hpp"
 #include "io/png_check.hpp"
@@ -29,12 +30,6 @@ OIIO::TypeDesc type_for(int depth) {
     case CV_32F: return OIIO::TypeDesc::FLOAT;
   }
   return OIIO::TypeDesc::UNKNOWN;
-}
-
-std::string lower_ext(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
-  return e;
 }
 
 std::string one_line(std::string s) {

@@ -9,15 +9,10 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "io/file_extension.hpp"
 
 namespace noctua::io {
 namespace {
-
-std::string lower_ext(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
-  return e;
-}
 
 // Next whitespace-separated header token, skipping '#' comments.
 std::string token(std::istream& in, const std::string& path) {

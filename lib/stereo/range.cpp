@@ -9,7 +9,7 @@
 namespace noctua::stereo {
 namespace {
 
-constexpr const char* kStage = "range";
+constexpr const char* kRangeStage = "range";
 
 // "0", "0.12", "nan", "inf": what the user typed, not "0.000000".
 std::string num(double v) {
@@ -18,11 +18,11 @@ std::string num(double v) {
   return buf;
 }
 
-void check_geometry(const StereoGeometry& g) { throw_violations(kStage, g.violations()); }
+void check_geometry(const StereoGeometry& g) { throw_violations(kRangeStage, g.violations()); }
 
 void check_float_map(const cv::Mat& m, const char* what) {
   if (m.type() != CV_32FC1)
-    throw_usage(kStage, "", "", "", std::string(what) + " must be one-channel 32-bit float (CV_32FC1)");
+    throw_usage(kRangeStage, "", "", "", std::string(what) + " must be one-channel 32-bit float (CV_32FC1)");
 }
 
 }  // namespace
@@ -65,7 +65,7 @@ cv::Mat depth_from_disparity(const cv::Mat& disparity, const StereoGeometry& geo
                              const RangeOptions& options) {
   std::vector<std::string> v = geometry.violations();
   for (auto& s : options.violations()) v.push_back(std::move(s));
-  throw_violations(kStage, v);
+  throw_violations(kRangeStage, v);
   check_float_map(disparity, "disparity");
 
   const double fb = geometry.fx * geometry.baseline_m;
@@ -95,7 +95,7 @@ cv::Mat depth_sigma(const cv::Mat& depth, const StereoGeometry& geometry, double
   std::vector<std::string> v = geometry.violations();
   if (!std::isfinite(sigma_d) || sigma_d < 0)
     v.push_back("sigma_d = " + num(sigma_d) + ": must be finite and >= 0");
-  throw_violations(kStage, v);
+  throw_violations(kRangeStage, v);
   check_float_map(depth, "depth");
 
   const double k = sigma_d / (geometry.fx * geometry.baseline_m);
@@ -118,12 +118,12 @@ PointCloud points_from_depth(const cv::Mat& depth, const cv::Mat& intensity,
   const bool with_intensity = !intensity.empty();
   if (with_intensity) {
     if (intensity.size() != depth.size())
-      throw_usage(kStage, "", "", "",
+      throw_usage(kRangeStage, "", "", "",
                   "intensity image is " + std::to_string(intensity.cols) + "x" + std::to_string(intensity.rows) +
                       ", depth is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows));
     const int t = intensity.type();
     if (t != CV_8UC1 && t != CV_16UC1 && t != CV_32FC1)
-      throw_usage(kStage, "", "", "", "intensity must be one channel, 8-bit, 16-bit or 32-bit float");
+      throw_usage(kRangeStage, "", "", "", "intensity must be one channel, 8-bit, 16-bit or 32-bit float");
   }
   auto intensity_at = [&intensity](int y, int x) -> float {
     switch (intensity.depth()) {

@@ -22,7 +22,7 @@ namespace {
 using sgm::kGuard;
 using sgm::kLanes;
 
-constexpr const char* kStage = "sgm";
+constexpr const char* kSgmStage = "sgm";
 constexpr int kMaxDisparities = 16384;
 constexpr int kFitRadius = 2;     // 5 x 1 window of the sub-pixel fit (this row: in cache)
 
@@ -328,10 +328,10 @@ void SgmMatcher::run_stripe(const Context& c, Workspace& ws, int y0, int y1, int
 void SgmMatcher::compute(const cv::Mat& left, const cv::Mat& right, const DisparityRange& range, MatchResult& out,
                          bool with_confidence) const {
   if (left.size() != right.size() || left.type() != right.type())
-    throw_usage(kStage, "", "", "", "left and right images differ in size or type");
+    throw_usage(kSgmStage, "", "", "", "left and right images differ in size or type");
   if (left.channels() != 1 || (left.depth() != CV_8U && left.depth() != CV_16U))
-    throw_usage(kStage, "", "", "", "needs 8- or 16-bit single-channel input");
-  if (left.empty()) throw_usage(kStage, "", "", "", "empty input images");
+    throw_usage(kSgmStage, "", "", "", "needs 8- or 16-bit single-channel input");
+  if (left.empty()) throw_usage(kSgmStage, "", "", "", "empty input images");
   const SgmPlan plan = sgm_plan(left.size(), range, o_);
 
   const auto context = contexts_.acquire();
@@ -405,10 +405,10 @@ std::vector<std::string> SgmOptions::violations() const {
 SgmPlan sgm_plan(cv::Size size, const DisparityRange& range, const SgmOptions& o) {
   SgmPlan p;
   if (range.max < range.min)
-    throw_usage(kStage, "", "max_disparity", std::to_string(range.max), "must be >= min_disparity");
+    throw_usage(kSgmStage, "", "max_disparity", std::to_string(range.max), "must be >= min_disparity");
   const long long n = static_cast<long long>(range.max) - range.min + 1;
   if (n > kMaxDisparities)
-    throw_usage(kStage, "", "max_disparity", std::to_string(range.max),
+    throw_usage(kSgmStage, "", "max_disparity", std::to_string(range.max),
                 "at most " + std::to_string(kMaxDisparities) + " disparities");
   p.disparities = static_cast<int>(n);
   p.slots = (p.disparities + kLanes - 1) / kLanes * kLanes;
@@ -418,7 +418,7 @@ SgmPlan sgm_plan(cv::Size size, const DisparityRange& range, const SgmOptions& o
   const size_t budget = static_cast<size_t>(o.max_memory_mb) << 20;
   const size_t fit_rows = budget / row_bytes;
   if (fit_rows < 8)
-    throw_usage(kStage, "", "sgm.max_memory_mb", std::to_string(o.max_memory_mb),
+    throw_usage(kSgmStage, "", "sgm.max_memory_mb", std::to_string(o.max_memory_mb),
                 "too small for " + std::to_string(W) + " px x " + std::to_string(p.slots) +
                     " disparity slots (needs at least " + std::to_string((8 * row_bytes >> 20) + 1) + ")");
   // Even stripes of at most stripe_rows rows (and at most what the budget holds).
@@ -441,7 +441,7 @@ std::unique_ptr<Matcher> make_sgm_matcher(const SgmOptions& options) {
   SgmOptions copy = options;
   copy.visit(rc);
   for (auto& s : options.violations()) v.push_back(std::move(s));
-  throw_violations(kStage, v);
+  throw_violations(kSgmStage, v);
   return std::make_unique<SgmMatcher>(options);
 }
 

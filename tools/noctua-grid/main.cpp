@@ -31,7 +31,7 @@ using namespace noctua;
 
 namespace {
 
-const char* kStage = "noctua-grid occupancy";
+const char* kOccupancyStage = "noctua-grid occupancy";
 const char* kOutputs[] = {"occupancy.exr", "costmap.png", "costmap.yaml", "occupied.ply", "map.json"};
 
 void declare_occupancy(app::Tool& tool) {
@@ -72,7 +72,7 @@ struct FrameInput {
 std::vector<FrameInput> frames_from_manifest(const OptionSet& o) {
   const std::string m = o.get_string("manifest");
   const io::Sequence seq = io::read_manifest(m);
-  if (seq.frames.empty()) throw_usage(kStage, m, "frames", "[]", "no frames to map");
+  if (seq.frames.empty()) throw_usage(kOccupancyStage, m, "frames", "[]", "no frames to map");
   const std::vector<Rigid> poses = grid_tool::camera_poses(o, seq, m);
   std::vector<FrameInput> out;
   for (size_t i = 0; i < seq.frames.size(); ++i)
@@ -84,7 +84,7 @@ std::vector<FrameInput> frames_from_manifest(const OptionSet& o) {
 
 int run_occupancy(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
-  app::Tool tool(kStage, "3D occupancy map (log-odds, stereo inverse sensor model, DDA ray casting) and costmap");
+  app::Tool tool(kOccupancyStage, "3D occupancy map (log-odds, stereo inverse sensor model, DDA ray casting) and costmap");
   declare_occupancy(tool);
   if (auto code = tool.parse(argc, argv)) return *code;
   const OptionSet& o = tool.options();
@@ -92,7 +92,7 @@ int run_occupancy(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
-  if (grid_tool::map_is_current_or_writable(kStage, tool.resume(), tool.overwrite(), out,
+  if (grid_tool::map_is_current_or_writable(kOccupancyStage, tool.resume(), tool.overwrite(), out,
                                             {std::begin(kOutputs), std::end(kOutputs)}, hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;
@@ -105,7 +105,7 @@ int run_occupancy(int argc, char** argv) {
   if (!o.get_string("poses").empty()) inputs.push_back(o.get_string("poses"));
   double insert_ms = 0;
   for (const FrameInput& f : frames) {
-    const auto [disp, cam] = grid_tool::read_disparity_with_camera(kStage, f.disparity);
+    const auto [disp, cam] = grid_tool::read_disparity_with_camera(kOccupancyStage, f.disparity);
     const auto a = clock::now();
     grid::FrameStats st;
     run_with_threads(tool.threads(), [&] { st = map.insert_disparity(disp, cam, f.world_from_camera); });

@@ -22,7 +22,7 @@ using nlohmann::json;
 namespace noctua::grid_tool {
 namespace {
 
-const char* kStage = "noctua-grid query";
+const char* kQueryStage = "noctua-grid query";
 
 struct Map {
   grid::CellWindow window;
@@ -32,7 +32,7 @@ struct Map {
 
 double window_number(const json& w, const std::string& file, const char* key) {
   if (!w.contains(key) || !w[key].is_number() || !std::isfinite(w[key].get<double>()))
-    throw_usage(kStage, file, std::string("window.") + key, w.contains(key) ? w[key].dump() : "missing",
+    throw_usage(kQueryStage, file, std::string("window.") + key, w.contains(key) ? w[key].dump() : "missing",
                 "must be a finite number");
   return w[key].get<double>();
 }
@@ -42,26 +42,26 @@ double window_number(const json& w, const std::string& file, const char* key) {
 Map read_map(const std::string& dir) {
   Map m;
   const std::string mj = (fs::path(dir) / "map.json").string();
-  if (!io::file_exists(mj)) throw_usage(kStage, mj, "map", dir, "not a terrain map directory (no map.json)");
+  if (!io::file_exists(mj)) throw_usage(kQueryStage, mj, "map", dir, "not a terrain map directory (no map.json)");
   const json j = io::read_json_file(mj);
   if (!j.contains("window") || !j["window"].is_object())
-    throw_usage(kStage, mj, "window", "missing", "a terrain map's map.json has a window block");
+    throw_usage(kQueryStage, mj, "window", "missing", "a terrain map's map.json has a window block");
   const json& w = j["window"];
   m.window.x0 = window_number(w, mj, "x0");
   m.window.y0 = window_number(w, mj, "y0");
   m.window.resolution = window_number(w, mj, "resolution_m");
   const double cols = window_number(w, mj, "cols"), rows = window_number(w, mj, "rows");
-  if (!(m.window.resolution > 0)) throw_usage(kStage, mj, "window.resolution_m", w["resolution_m"].dump(), "must be > 0");
+  if (!(m.window.resolution > 0)) throw_usage(kQueryStage, mj, "window.resolution_m", w["resolution_m"].dump(), "must be > 0");
   if (cols < 1 || rows < 1 || cols != std::floor(cols) || rows != std::floor(rows) || cols * rows > 1e9)
-    throw_usage(kStage, mj, "window.cols", w["cols"].dump() + " x " + w["rows"].dump(), "must be whole numbers >= 1");
+    throw_usage(kQueryStage, mj, "window.cols", w["cols"].dump() + " x " + w["rows"].dump(), "must be whole numbers >= 1");
   m.window.cols = int(cols), m.window.rows = int(rows);
   const cv::Size size(m.window.cols, m.window.rows);
   auto layer = [&](const char* name, int type) {
     const std::string f = (fs::path(dir) / name).string();
-    if (!io::file_exists(f)) throw_usage(kStage, f, "map", dir, "layer missing");
+    if (!io::file_exists(f)) throw_usage(kQueryStage, f, "map", dir, "layer missing");
     cv::Mat img = io::read_image(f);
     if (img.type() != type || img.size() != size)
-      throw_usage(kStage, f, "size", std::to_string(img.cols) + "x" + std::to_string(img.rows),
+      throw_usage(kQueryStage, f, "size", std::to_string(img.cols) + "x" + std::to_string(img.rows),
                   std::string("must be ") + (type == CV_32FC1 ? "one float channel" : "one 8-bit channel") + " of " +
                       std::to_string(size.width) + "x" + std::to_string(size.height) + " (map.json window)");
     m.files.push_back(f);
@@ -99,7 +99,7 @@ json result_json(const grid::CellWindow& w, const grid::Path& path, const grid::
 }  // namespace
 
 int run_query(int argc, char** argv) {
-  app::Tool tool(kStage, "Largest step height and worst class along a path on a terrain map");
+  app::Tool tool(kQueryStage, "Largest step height and worst class along a path on a terrain map");
   tool.io_option("map", "Terrain map directory (map.json window, step_height.exr, classes.png)");
   tool.io_option("path", "Path JSON: {\"points\": [[x, y], ...], \"footprint_m\": w} (map metres)");
   tool.io_option("out", "Also write the result JSON here (atomically; with provenance)");
@@ -113,9 +113,9 @@ int run_query(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = app::utc_now_iso8601(), path_file = o.get_string("path"), out = o.get_string("out");
   if (!out.empty() && io::file_exists(out) && !tool.overwrite())
-    throw_usage(kStage, out, "out", out, "exists; use --overwrite");
+    throw_usage(kQueryStage, out, "out", out, "exists; use --overwrite");
   const Map map = read_map(o.get_string("map"));
-  if (!io::file_exists(path_file)) throw_usage(kStage, path_file, "path", path_file, "not found");
+  if (!io::file_exists(path_file)) throw_usage(kQueryStage, path_file, "path", path_file, "not found");
   const grid::Path path = grid::path_from_json(io::read_json_file(path_file), path_file);
   const grid::PathQueryResult q = grid::query_path(map.window, map.step_height, map.classes, path, path_file);
   json result = result_json(map.window, path, q);

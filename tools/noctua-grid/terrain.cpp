@@ -36,7 +36,7 @@ namespace noctua::grid_tool {
 
 namespace {
 
-const char* kStage = "noctua-grid terrain";
+const char* kTerrainStage = "noctua-grid terrain";
 
 struct FloatLayer {
   const char* name;
@@ -105,18 +105,18 @@ struct TerrainFrame {
 std::vector<TerrainFrame> frames_from_manifest(const OptionSet& o) {
   const std::string m = o.get_string("manifest");
   const io::Sequence seq = io::read_manifest(m);
-  if (seq.frames.empty()) throw_usage(kStage, m, "frames", "[]", "no frames to map");
+  if (seq.frames.empty()) throw_usage(kTerrainStage, m, "frames", "[]", "no frames to map");
   if (!seq.rig.is_object() || !seq.rig.contains("rig_from_left_camera"))
-    throw_usage(kStage, m, "rig.rig_from_left_camera", "missing", "poses are world_from_rig; the left camera's mount is needed");
+    throw_usage(kTerrainStage, m, "rig.rig_from_left_camera", "missing", "poses are world_from_rig; the left camera's mount is needed");
   const Rigid rig_from_cam = io::pose_from_json(seq.rig["rig_from_left_camera"], m, "rig.rig_from_left_camera");
   std::vector<TerrainFrame> out;
   for (size_t i = 0; i < seq.frames.size(); ++i) {
     const std::string key = "frames[" + std::to_string(i) + "].pose";
-    if (seq.frames[i].pose.is_null()) throw_usage(kStage, m, key, "missing", "every frame of a map needs a pose");
+    if (seq.frames[i].pose.is_null()) throw_usage(kTerrainStage, m, key, "missing", "every frame of a map needs a pose");
     const Rigid world_from_rig = io::pose_from_json(seq.frames[i].pose, m, key);
     const double t = seq.frames[i].t.value_or(double(i) / 10);
     if (!out.empty() && t < out.back().t)
-      throw_usage(kStage, m, "frames[" + std::to_string(i) + "].t", std::to_string(t), "frame times must not decrease");
+      throw_usage(kTerrainStage, m, "frames[" + std::to_string(i) + "].t", std::to_string(t), "frame times must not decrease");
     out.push_back({seq.frames[i].id,
                    (fs::path(o.get_string("input")) / (seq.frames[i].id + o.get_string("input_suffix"))).string(),
                    seq.frames[i].left, t,
@@ -168,14 +168,14 @@ cv::Mat classes_preview(const cv::Mat& cls) {
 // type's full scale).
 std::pair<cv::Mat, double> read_left(const TerrainFrame& f, cv::Size disparity_size) {
   if (f.left.empty() || !io::file_exists(f.left))
-    throw_usage(kStage, f.left.empty() ? f.id : f.left, "vegetation.enable", "true",
+    throw_usage(kTerrainStage, f.left.empty() ? f.id : f.left, "vegetation.enable", "true",
                 "the vegetation classes need the frame's left image (or --set vegetation.enable=false)");
   cv::Mat left = io::read_image(f.left);
-  if (left.channels() != 1) throw_usage(kStage, f.left, "left", std::to_string(left.channels()) + " channels", "expected grey");
+  if (left.channels() != 1) throw_usage(kTerrainStage, f.left, "left", std::to_string(left.channels()) + " channels", "expected grey");
   for (int level = 1; level <= 3 && left.size() != disparity_size && left.cols >= 2 * disparity_size.width; ++level)
     left = stereo::pyramid_level(left, 1);
   if (left.size() != disparity_size)
-    throw_usage(kStage, f.left, "left", std::to_string(left.cols) + "x" + std::to_string(left.rows),
+    throw_usage(kTerrainStage, f.left, "left", std::to_string(left.cols) + "x" + std::to_string(left.rows),
                 "no pyramid level of the left image matches the disparity's size");
   int bits = left.depth() == CV_8U ? 8 : 16;
   if (auto side = io::read_sidecar(f.left); side && side->contains("encoding")) bits = (*side)["encoding"].value("bits", bits);
@@ -201,7 +201,7 @@ grid::CellWindow vegetation_reach(const std::vector<TerrainFrame>& frames, doubl
 
 int run_terrain(int argc, char** argv) {
   using clock = std::chrono::steady_clock;
-  app::Tool tool(kStage, "LS3-style terrain map (voxel-column tiles, outlier rejection, layers, negative obstacles)");
+  app::Tool tool(kTerrainStage, "LS3-style terrain map (voxel-column tiles, outlier rejection, layers, negative obstacles)");
   declare_terrain(tool);
   if (auto code = tool.parse(argc, argv)) return *code;
   const OptionSet& o = tool.options();
@@ -209,7 +209,7 @@ int run_terrain(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
-  if (map_is_current_or_writable(kStage, tool.resume(), tool.overwrite(), out, output_files(), hash)) {
+  if (map_is_current_or_writable(kTerrainStage, tool.resume(), tool.overwrite(), out, output_files(), hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;
   }
@@ -225,7 +225,7 @@ int run_terrain(int argc, char** argv) {
   std::vector<std::string> inputs{o.get_string("manifest")};
   double update_ms = 0, vegetation_ms = 0;
   for (const TerrainFrame& f : frames) {
-    const auto [disp, cam] = read_disparity_with_camera(kStage, f.disparity);
+    const auto [disp, cam] = read_disparity_with_camera(kTerrainStage, f.disparity);
     std::pair<cv::Mat, double> left;
     if (vegetation) left = read_left(f, disp.size()), inputs.push_back(f.left);
     // The terrain and vegetation steps run concurrently; each reports its own time.
@@ -258,7 +258,7 @@ int run_terrain(int argc, char** argv) {
     win.cols = int(std::ceil(o.get_double("window.x_max") / res - 1e-9) - x0);
     win.rows = int(std::ceil(o.get_double("window.y_max") / res - 1e-9) - y0);
   }
-  if (win.cols <= 0 || win.rows <= 0) throw_runtime(kStage, o.get_string("manifest"), "no cell of the map was observed");
+  if (win.cols <= 0 || win.rows <= 0) throw_runtime(kTerrainStage, o.get_string("manifest"), "no cell of the map was observed");
   grid::TerrainLayers L = map.layers(win);
   json veg_stats;
   if (vegetation) {
