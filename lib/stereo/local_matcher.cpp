@@ -220,7 +220,8 @@ void match_stripe(const cv::Mat& left, const cv::Mat& right, const Plan& p, int 
       R.winners_row(nullptr, c, nullptr, p.n, 0, p.ndisp, stride, work, win);
     }
     if (win.right_best) R.lr_check_row(best, win.right_best, p.n, p.ndisp, p.lr_max_diff);
-    for (int j = 0; j < p.x_full - p.xa; ++j)  // partial_border: not at the column's largest fitting disparity
+    // partial_border: not at the column's largest fitting disparity.
+    for (int j = 0; j < std::min(p.x_full - p.xa, p.n); ++j)
       if (best[j] >= p.xa + j - p.rx - p.dmin) best[j] = -1;
     wta_row<T>(win, p.n, p.wta, drow, crow);
     if (tex) {

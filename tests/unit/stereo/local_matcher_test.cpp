@@ -180,6 +180,12 @@ TEST_P(SadMatcher, PartialBorderMatchesWhereTheDisparityFits) {
     }
   EXPECT_EQ(changed, 0u);
   EXPECT_LT(rechecked, 20u);
+  // An image narrower than the search range: without partial_border no column
+  // fits; with it, those where the true disparity does.
+  const auto narrow = test::shifted_texture(40, 48, far, 7);
+  EXPECT_THROW(make(GetParam())->match(narrow.left, narrow.right, range), Error);
+  const cv::Mat some = make(GetParam(), {"subpixel=none", "partial_border=true"})->match(narrow.left, narrow.right, range);
+  EXPECT_GT(score(some, cv::Rect(rx + far + 2, sy, 48 - sx - (rx + far + 2), 40 - 2 * sy), far).density, 0.5);
 }
 
 TEST_P(SadMatcher, RecoversASubpixelShift) {
