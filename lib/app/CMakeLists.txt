@@ -1,6 +1,8 @@
 # Tool scaffolding shared by every executable: CLI, logging, progress, batches.
 add_library(noctua_app STATIC
   batch.cpp
+  dir_lock.cpp
+  io_overlap.cpp
   log.cpp
   progress.cpp
   provenance.cpp

@@ -26,9 +26,21 @@ bool output_is_current(const std::string& output, const std::string& hash) {
   }
 }
 
+IoPlan batch_plan(const Tool& tool, const BatchSpec& spec) {
+  IoPlan plan = spec.io;
+  for (size_t i = 0; i < spec.ids.size(); ++i) {
+    if (spec.inputs)
+      for (auto& p : spec.inputs(i)) plan.inputs.push_back(std::move(p));
+    if (tool.shard().selects(i))
+      for (auto& p : spec.outputs(i)) plan.outputs.push_back(std::move(p));
+  }
+  return plan;
+}
+
 BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
   auto t0 = std::chrono::steady_clock::now();
   Shard shard = tool.shard();
+  tool.check_io(batch_plan(tool, spec));
   std::vector<size_t> todo;
   size_t selected = 0, skipped = 0;
   for (size_t i = 0; i < spec.ids.size(); ++i) {

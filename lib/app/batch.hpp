@@ -9,11 +9,17 @@
 // error raised before any frame runs. When several frames run, a failing frame is
 // reported and the others continue (exit code 3); when exactly one frame runs, its
 // error is rethrown so a single pair behaves like a single command.
+//
+// Before anything is written, the outputs of the selected frames, `io` and
+// --log-json are checked against the inputs of every frame and `io` (an output
+// that is an input is a usage error, Tool::check_io), and `io.output_dirs` are
+// locked for the run.
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "app/io_overlap.hpp"
 #include "app/tool.hpp"
 
 namespace noctua::app {
@@ -22,6 +28,12 @@ struct BatchSpec {
   std::vector<std::string> ids;  // all frames of the sequence, in order
   // Output files of frame i; the first one's sidecar carries the options hash.
   std::function<std::vector<std::string>(size_t)> outputs;
+  // Files frame i reads (images, disparities, masks; not their sidecars, which
+  // are implied). Optional.
+  std::function<std::vector<std::string>(size_t)> inputs;
+  // What the run reads and writes besides the frames: manifests, calibrations,
+  // files written after the frames (a manifest of the outputs), output directories.
+  IoPlan io;
   // Does frame i: reads, computes, writes every output (atomically). Returns a
   // small JSON summary of the frame (stats) for the log. Throws on failure.
   std::function<nlohmann::json(size_t)> process;
@@ -34,6 +46,11 @@ struct BatchResult {
 };
 
 BatchResult run_batch(Tool& tool, const BatchSpec& spec);
+
+// What run_batch checks: `spec.io` plus every frame's inputs and the selected
+// frames' outputs. For a tool that reads frames before its batch (a pass over
+// the whole sequence) and calls Tool::check_io itself first.
+IoPlan batch_plan(const Tool& tool, const BatchSpec& spec);
 
 // True when `output` exists and its sidecar's provenance.options_hash == hash.
 bool output_is_current(const std::string& output, const std::string& hash);

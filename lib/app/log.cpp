@@ -1,7 +1,10 @@
 #include "app/log.hpp"
 
+#include <sys/stat.h>
+
 #include <chrono>
 #include <ctime>
+#include <fstream>
 #include <iostream>
 
 #include "core/error.hpp"
@@ -18,16 +21,43 @@ std::string utc_now_iso8601() {
   return buf;
 }
 
+namespace {
+
+// A log this tool may append to: absent, empty, or a regular file whose first
+// line is an event of a noctua tool's JSON log (an object with "tool" and "time").
+void check_json_log(const std::string& tool, const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return;
+  if (!S_ISREG(st.st_mode))
+    throw_usage(tool, path, "", "", "--log-json: not a regular file (the JSON log is a file it appends to)");
+  if (st.st_size == 0) return;
+  std::ifstream in(path, std::ios::binary);
+  std::string first;
+  char c;
+  while (first.size() < 65536 && in.get(c) && c != '\n') first.push_back(c);
+  const auto j = nlohmann::json::parse(first, nullptr, false);
+  if (!j.is_object() || !j.contains("tool") || !j.contains("time"))
+    throw_usage(tool, path, "", "", "--log-json: exists and is not a JSON-lines log of a noctua tool: refusing to append to it");
+}
+
+}  // namespace
+
 void Logger::configure(const std::string& tool, const std::string& level, const std::string& json_path) {
   tool_ = tool;
   level_ = level == "error" ? LogLevel::kError
          : level == "warn"  ? LogLevel::kWarn
          : level == "debug" ? LogLevel::kDebug
                             : LogLevel::kInfo;
-  if (!json_path.empty()) {
-    json_.open(json_path, std::ios::app);
-    if (!json_) throw_usage(tool, json_path, "log-json", json_path, "cannot open for appending");
-  }
+  json_path_ = json_path;
+  if (!json_path.empty()) check_json_log(tool, json_path);
+}
+
+void Logger::open_json() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (json_path_.empty() || json_.is_open()) return;
+  check_json_log(tool_, json_path_);  // again: the file may have changed since configure()
+  json_.open(json_path_, std::ios::app);
+  if (!json_) throw_usage(tool_, json_path_, "log-json", json_path_, "cannot open for appending");
 }
 
 void Logger::write(LogLevel l, const std::string& m) {
@@ -38,6 +68,7 @@ void Logger::write(LogLevel l, const std::string& m) {
 }
 
 void Logger::event(nlohmann::json e) {
+  open_json();
   std::lock_guard<std::mutex> lock(mutex_);
   if (!json_.is_open()) return;
   e["tool"] = tool_;

@@ -2,10 +2,14 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <filesystem>
+#include <set>
 #include <iostream>
 
+#include "app/dir_lock.hpp"
 #include "app/reproducible.hpp"
 #include "core/version.hpp"
+#include "io/atomic_file.hpp"
 #include "io/json_file.hpp"
 
 namespace noctua::app {
@@ -74,6 +78,23 @@ Tool::Tool(std::string name, std::string summary) : name_(std::move(name)), summ
   options_.declare(run_spec("resume", T::kBool, false, "",
                             "Skip frames whose outputs exist with the same options hash; redo the rest"));
   options_.declare(run_spec("shard", T::kString, "0/1", "K/N", "Process only frames i with i % N == K"));
+}
+
+Tool::~Tool() = default;
+
+void Tool::check_io(IoPlan plan) {
+  if (!config_path_.empty()) plan.settings.push_back(config_path_);
+  if (!options_.get_string("log-json").empty()) plan.logs.push_back(options_.get_string("log-json"));
+  check_no_overlap(name_, plan);
+  for (const auto& p : plan.inputs) io::protect_input(p), io::protect_input(p + ".json");
+  for (const auto& p : plan.settings) io::protect_input(p);
+  log_.open_json();
+  // One lock per directory, however it is spelled: a second flock of it would conflict with the first.
+  for (const auto& d : plan.output_dirs) {
+    std::error_code ec;
+    const std::string c = std::filesystem::weakly_canonical(std::filesystem::absolute(d, ec), ec).string();
+    if (locked_.insert(ec ? d : c).second) locks_.push_back(std::make_unique<DirLock>(name_, d, shard()));
+  }
 }
 
 void Tool::io_option(const std::string& key, const std::string& help, const std::string& unit) {
@@ -158,6 +179,7 @@ std::optional<int> Tool::parse(int argc, char** argv) {
     throw Error(ExitCode::kUsage, name_ + ": unexpected argument " + extra);
   }
 
+  config_path_ = config_path;
   if (!config_path.empty()) options_.apply_json(io::read_json_file(config_path), name_ + ": " + config_path);
   for (const auto& s : sets) options_.apply_assignment(s, name_ + ": --set");
   for (size_t i = 0; i < flags.size(); ++i) {

@@ -16,10 +16,12 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "app/io_overlap.hpp"
 #include "app/log.hpp"
 #include "core/error.hpp"
 #include "core/option_set.hpp"
@@ -31,9 +33,12 @@ struct Shard {
   bool selects(size_t i) const { return static_cast<int>(i % count) == index; }
 };
 
+class DirLock;
+
 class Tool {
  public:
   Tool(std::string name, std::string summary);
+  ~Tool();
 
   const std::string& name() const { return name_; }
   OptionSet& options() { return options_; }
@@ -64,6 +69,15 @@ class Tool {
   // Declares a string option of group "io" (paths; not part of the options hash).
   void io_option(const std::string& key, const std::string& help, const std::string& unit = "path");
 
+  // Before the run writes anything: checks that no output, output directory or
+  // --log-json of `plan` is or holds an input (--config included), by device and
+  // inode (check_no_overlap; usage Error); registers the inputs with
+  // io::protect_input; opens the JSON log; and locks every output directory for
+  // the rest of the run (DirLock, shared between shards of one run). run_batch
+  // calls it; tools without a batch call it themselves.
+  // It may run more than once (each directory is locked once).
+  void check_io(IoPlan plan);
+
   int threads() const { return options_.get_int("threads"); }
   std::string progress_mode() const { return options_.get_string("progress"); }
   bool overwrite() const { return options_.get_bool("overwrite"); }
@@ -78,6 +92,9 @@ class Tool {
   std::string positional_help_, epilog_;
   std::vector<std::pair<std::string, std::unique_ptr<bool>>> actions_;
   std::vector<std::function<std::vector<std::string>(const OptionSet&)>> validators_, requirements_;
+  std::string config_path_;
+  std::vector<std::unique_ptr<DirLock>> locks_;
+  std::set<std::string> locked_;  // canonical paths of the locked directories
 };
 
 // Runs body() and turns everything it throws into "<tool>: <message>" on stderr

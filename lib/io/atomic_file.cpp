@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -11,6 +12,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -26,7 +29,30 @@ std::string temp_sibling(const std::string& path) {
   return (p.parent_path() / name).string();
 }
 
+namespace {
+std::mutex protected_mutex;
+std::set<std::pair<dev_t, ino_t>> protected_inputs;
+
+bool is_protected(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  std::lock_guard<std::mutex> lock(protected_mutex);
+  return protected_inputs.count({st.st_dev, st.st_ino}) > 0;
+}
+}  // namespace
+
+void protect_input(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return;
+  std::lock_guard<std::mutex> lock(protected_mutex);
+  protected_inputs.insert({st.st_dev, st.st_ino});
+}
+
 void commit_temp(const std::string& tmp, const std::string& path) {
+  if (is_protected(path)) {
+    std::remove(tmp.c_str());
+    throw_usage("", path, "", "", "is an input of this run: refusing to replace it");
+  }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::string why = std::strerror(errno);
     std::remove(tmp.c_str());

@@ -25,8 +25,14 @@ class DiskFull : public Error {
 // file system) that keeps the extension, because image writers pick the format by it.
 std::string temp_sibling(const std::string& path);
 
-// Renames tmp onto path; on failure removes tmp and throws a runtime Error.
+// Renames tmp onto path; on failure removes tmp and throws a runtime Error. Refuses
+// (usage Error, tmp removed) when path is a file protect_input() registered.
 void commit_temp(const std::string& tmp, const std::string& path);
+
+// Registers a file this process reads (by device and inode, so any path or link to
+// it counts): commit_temp never replaces it. The last line of defence under the
+// tools' up-front input/output check. Thread-safe; missing files are ignored.
+void protect_input(const std::string& path);
 
 // Writes `size` bytes atomically with write(2) (so the failing errno is known:
 // ENOSPC throws DiskFull); creates parent directories. On failure no file is

@@ -99,3 +99,15 @@ add_dependencies(pipeline_cli_test noctua-synth noctua-rectify noctua-disparity 
                  noctua-evaluate)
 target_compile_definitions(pipeline_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                            NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Issue 20: no tool writes over its inputs (plain paths, symlinks, hard links, input
+# directories), and --log-json only appends to a JSON-lines log. Every tool, a few runs each.
+noctua_add_test(overlap_cli_test SOURCES overlap_cli_test.cpp LIBS cli_helpers noctua_io noctua_calib)
+add_dependencies(overlap_cli_test noctua-rectify noctua-disparity noctua-filter noctua-evaluate noctua-grid noctua-detect
+                 noctua-calibrate noctua-synth noctua-rig noctua-capture)
+target_include_directories(overlap_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
+target_compile_definitions(overlap_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
+                           NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Issue 20: the output directory lock (a second writer refused, naming the holder; shards share it).
+noctua_add_test(dir_lock_cli_test SOURCES dir_lock_cli_test.cpp LIBS cli_helpers noctua_io)
+add_dependencies(dir_lock_cli_test noctua-disparity)
+target_compile_definitions(dir_lock_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

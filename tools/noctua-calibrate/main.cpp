@@ -257,12 +257,33 @@ std::vector<std::pair<std::string, std::string>> render_exports(const calib::Cal
   return files;
 }
 
+// What the run reads (calibrations, imports, the target images) and writes, for Tool::check_io.
+app::IoPlan io_plan(const OptionSet& o, const std::vector<std::string>& outputs) {
+  app::IoPlan plan;
+  plan.inputs = split(o.get_string("import.from"));
+  for (const char* key : {"calibration", "manifest"})
+    if (!o.get_string(key).empty()) plan.inputs.push_back(o.get_string(key));
+  if (!o.get_string("manifest").empty() || !o.get_string("left").empty()) {
+    const std::string right = o.get_string("right").empty() ? o.get_string("left") : o.get_string("right");
+    const io::Sequence seq = !o.get_string("manifest").empty() ? io::read_manifest(o.get_string("manifest"))
+                                                               : io::sequence_from_globs(o.get_string("left"), right);
+    for (const auto& f : seq.frames) plan.inputs.push_back(f.left), plan.inputs.push_back(f.right);
+  }
+  for (const auto& p : outputs)
+    if (!p.empty()) plan.outputs.push_back(p);
+  return plan;
+}
+
 int run(int argc, char** argv) {
   app::Tool tool(kTool, "Calibrate a mono or stereo camera from target views, or import / export a calibration");
   declare(tool);
   if (auto code = tool.parse(argc, argv)) return *code;
-  if (calibrate_tool::online_requested(tool.options())) return calibrate_tool::run_online(tool);
   const OptionSet& o = tool.options();
+  if (calibrate_tool::online_requested(o)) {
+    const std::string out = o.get_string("out");
+    tool.check_io(io_plan(o, {out, calibrate_tool::online_report_path(out)}));
+    return calibrate_tool::run_online(tool);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = app::utc_now_iso8601();
   const std::string out = o.get_string("out");
@@ -271,6 +292,9 @@ int run(int argc, char** argv) {
   std::vector<std::string> outputs{out, o.get_string("export.opencv_yaml"), o.get_string("export.ros_left"),
                                    o.get_string("export.ros_right"), o.get_string("export.kalibr")};
   if (from_images && !out.empty()) outputs.push_back(stem + ".report.png"), outputs.push_back(stem + ".coverage.png");
+  app::IoPlan plan = io_plan(o, outputs);
+  if (from_images && !out.empty()) plan.outputs.push_back(stem + ".coverage.right.png");
+  tool.check_io(plan);
   check_writable(o, outputs);
 
   Calibrated c;

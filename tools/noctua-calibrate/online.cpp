@@ -69,12 +69,16 @@ void declare_online(app::Tool& tool) {
 
 bool online_requested(const OptionSet& o) { return o.get_string("online.input") != "off"; }
 
+std::string online_report_path(const std::string& out) {
+  return fs::path(out).replace_extension("").string() + ".online.json";
+}
+
 int run_online(app::Tool& tool) {
   const OptionSet& o = tool.options();
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = app::utc_now_iso8601();
   const std::string out = o.get_string("out"), cal_path = o.get_string("calibration");
-  const std::string report_path = fs::path(out).replace_extension("").string() + ".online.json";
+  const std::string report_path = online_report_path(out);
   for (const auto& p : {out, report_path})
     if (io::file_exists(p) && !o.get_bool("overwrite")) throw_usage(kTool, p, "", "", "exists (use --overwrite to replace it)");
   const calib::Calibration cal = calib::calibration_from_json(io::read_json_file(cal_path), cal_path);

@@ -11,5 +11,7 @@ bool online_requested(const OptionSet& o);
 // The run: reads the sequence and the calibration, writes --out (the updated
 // calibration) and <stem>.online.json (per-frame report); returns the exit code.
 int run_online(app::Tool& tool);
+// <stem of out>.online.json: the per-frame report beside the calibration.
+std::string online_report_path(const std::string& out);
 
 }  // namespace noctua::calibrate_tool

@@ -400,13 +400,22 @@ int run(int argc, char** argv) {
   }
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
-  if (job.obstacles)
-    find_obstacles(tool, job, load_options<detect::TrackerOptions>(o, detect::kTrackPrefix),
-                   load_options<detect::CorridorOptions>(o, detect::kCorridorPrefix));
   app::BatchSpec spec;
   for (const auto& f : job.frames) spec.ids.push_back(f.id);
   spec.options_hash = hash;
   spec.outputs = [&](size_t i) { return job.outputs(i); };
+  spec.inputs = [&](size_t i) {
+    std::vector<std::string> in{job.frames[i].disparity};
+    if (!job.frames[i].left.empty()) in.push_back(job.frames[i].left);
+    return in;
+  };
+  for (const char* key : {"input", "manifest", "boxes"})
+    if (!o.get_string(key).empty()) spec.io.inputs.push_back(o.get_string(key));
+  spec.io.output_dirs = {job.out};
+  tool.check_io(app::batch_plan(tool, spec));  // before the tracking pass reads every frame
+  if (job.obstacles)
+    find_obstacles(tool, job, load_options<detect::TrackerOptions>(o, detect::kTrackPrefix),
+                   load_options<detect::CorridorOptions>(o, detect::kCorridorPrefix));
   spec.process = [&](size_t i) { return process_frame(tool, job, i, options, hash); };
   const app::BatchResult r = app::run_batch(tool, spec);
   std::cout << r.summary.dump(2) << "\n";

@@ -310,6 +310,9 @@ int run(int argc, char** argv) {
   for (const auto& f : job.seq.frames) spec.ids.push_back(f.id);
   spec.options_hash = hash;
   spec.outputs = [&](size_t i) { return job.outputs(i); };
+  spec.inputs = [&](size_t i) { return std::vector<std::string>{job.seq.frames[i].left, job.seq.frames[i].right}; };
+  if (!o.get_string("manifest").empty()) spec.io.inputs.push_back(o.get_string("manifest"));
+  if (!job.single_file) spec.io.output_dirs = {job.out};
   spec.process = [&](size_t i) { return process_frame(tool, job, i, *matcher, info, options, hash); };
   app::BatchResult r = app::run_batch(tool, spec);
   std::cout << r.summary.dump(2) << "\n";

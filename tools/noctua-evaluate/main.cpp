@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 
@@ -262,6 +263,71 @@ void print_table(const std::vector<Scored>& rows, const json& report, const std:
   line(prefix + "mean (" + std::to_string(agg.value("n_frames", 0)) + " frames)", agg);
 }
 
+// An earlier output of noctua-evaluate that this run replaces: a report or an error
+// map (by its sidecar), a JSON report, or the sidecar of one of them.
+bool earlier_output(const std::string& path) {
+  try {
+    const auto side = io::read_sidecar(path);
+    if (side && (side->value("kind", "") == "run_report" || side->value("kind", "") == "error_map")) return true;
+    if (fs::path(path).extension() != ".json" || !io::file_exists(path)) return false;
+    const json j = io::read_json_file(path);
+    return j.value("tool", "") == "noctua-evaluate" || earlier_output(path.substr(0, path.size() - 5));
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+// --run: every file of the run directory is an input of the report, except the
+// earlier outputs this run replaces.
+void add_run_inputs(const OptionSet& o, app::IoPlan& plan) {
+  const std::string run = o.get_string("run");
+  if (run.empty()) return;
+  plan.inputs.push_back(run);
+  std::error_code ec;
+  std::set<std::string> replaced;
+  for (const auto& out : plan.outputs)
+    for (const std::string& f : {out, io::sidecar_path(out)})
+      if (earlier_output(f)) replaced.insert(fs::weakly_canonical(f, ec).string());
+  for (auto it = fs::recursive_directory_iterator(run, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
+    if (it->is_regular_file(ec) && !replaced.count(fs::weakly_canonical(it->path(), ec).string()))
+      plan.inputs.push_back(it->path().string());
+}
+
+app::IoPlan report_plan(const OptionSet& o) {
+  app::IoPlan plan;
+  if (!o.get_string("report").empty()) plan.outputs.push_back(o.get_string("report"));
+  add_run_inputs(o, plan);
+  return plan;
+}
+
+// Every file the scoring reads (the estimates found as score() will find them)
+// and writes, for Tool::check_io.
+app::IoPlan evaluation_plan(const OptionSet& o, const std::vector<Item>& items, const std::vector<size_t>& selected) {
+  app::IoPlan plan;
+  for (const char* key : {"manifest", "estimates", "baseline"})
+    if (!o.get_string(key).empty()) plan.inputs.push_back(o.get_string(key));
+  for (const Item& it : items) {
+    plan.inputs.push_back(it.frame.gt);
+    for (const auto& [name, path] : it.frame.masks) plan.inputs.push_back(path);
+    const std::string base = it.estimate.empty()
+                                 ? (fs::path(o.get_string("estimates")) / it.frame.id).string()
+                                 : (fs::path(it.estimate).parent_path() / fs::path(it.estimate).stem()).string();
+    if (!it.estimate.empty()) plan.inputs.push_back(it.estimate);
+    else
+      for (const char* ext : {".exr", ".pfm", ".png", ".tif"}) plan.inputs.push_back(base + ext);
+    if (o.get_bool("removals")) plan.inputs.push_back(base + ".removed.png"), plan.inputs.push_back(base + ".removed.exr");
+  }
+  for (const char* key : {"output", "report"})
+    if (!o.get_string(key).empty()) plan.outputs.push_back(o.get_string(key));
+  if (const std::string maps = o.get_string("error-maps"); !maps.empty()) {
+    plan.output_dirs.push_back(maps);
+    for (size_t i : selected) plan.outputs.push_back((fs::path(maps) / (items[i].frame.id + ".png")).string());
+  }
+  add_run_inputs(o, plan);
+  return plan;
+}
+
 // The HTML report of --run, with `evaluation` (this invocation's scores, or null).
 int write_report(app::Tool& tool, const json& evaluation) {
   const OptionSet& o = tool.options();
@@ -284,7 +350,10 @@ int run(int argc, char** argv) {
   declare(tool);
   if (auto code = tool.parse(argc, argv)) return *code;
   const OptionSet& o = tool.options();
-  if (o.get_string("manifest").empty() && o.get_string("estimate").empty()) return write_report(tool, json());
+  if (o.get_string("manifest").empty() && o.get_string("estimate").empty()) {
+    tool.check_io(report_plan(o));
+    return write_report(tool, json());
+  }
 
   // A missing baseline fails before any work, and is never created implicitly.
   if (!o.get_string("baseline").empty() && !io::file_exists(o.get_string("baseline")))
@@ -311,6 +380,7 @@ int run(int argc, char** argv) {
   std::vector<size_t> selected;
   for (size_t i = 0; i < items.size(); ++i)
     if (shard.selects(i)) selected.push_back(i);
+  tool.check_io(evaluation_plan(o, items, selected));
 
   std::vector<Scored> rows(selected.size());
   run_with_threads(tool.threads(), [&] {

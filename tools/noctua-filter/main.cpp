@@ -324,6 +324,17 @@ int run(int argc, char** argv) {
   for (const auto& f : job.frames) spec.ids.push_back(f.id);
   spec.options_hash = hash;
   spec.outputs = [&](size_t i) { return job.outputs(i); };
+  spec.inputs = [&](size_t i) {
+    const FrameFiles& f = job.frames[i];
+    std::vector<std::string> in{f.disparity};
+    if (job.needs & filter::kNeedCoarse) in.push_back(f.coarse);
+    if (job.needs & filter::kNeedRight) in.push_back(f.right);
+    if (job.needs & filter::kNeedConfidence) in.push_back(f.confidence);
+    return in;
+  };
+  for (const char* key : {"input", "manifest", "image", "mask_image", "mask_track"})
+    if (!o.get_string(key).empty()) spec.io.inputs.push_back(o.get_string(key));
+  if (!job.single_file) spec.io.output_dirs = {job.out};
   spec.process = [&](size_t i) { return process_frame(tool, job, i, options, hash); };
   const app::BatchResult r = app::run_batch(tool, spec);
   std::cout << r.summary.dump(2) << "\n";

@@ -92,6 +92,7 @@ int run_occupancy(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
+  tool.check_io(grid_tool::map_plan(o, out, {std::begin(kOutputs), std::end(kOutputs)}));
   if (grid_tool::map_is_current_or_writable(kOccupancyStage, tool.resume(), tool.overwrite(), out,
                                             {std::begin(kOutputs), std::end(kOutputs)}, hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";

@@ -38,6 +38,15 @@ std::vector<std::string> missing_required(const OptionSet& o, const std::vector<
   return v;
 }
 
+app::IoPlan map_plan(const OptionSet& o, const std::string& out, const std::vector<std::string>& files) {
+  app::IoPlan plan;
+  for (const char* key : {"manifest", "poses", "input"})
+    if (o.find(key) && !o.get_string(key).empty()) plan.inputs.push_back(o.get_string(key));
+  for (const auto& f : files) plan.outputs.push_back((fs::path(out) / f).string());
+  plan.output_dirs = {out};
+  return plan;
+}
+
 bool map_is_current_or_writable(const std::string& stage, bool resume, bool overwrite, const std::string& out,
                                 const std::vector<std::string>& files, const std::string& hash) {
   auto in_out = [&](const std::string& f) { return (fs::path(out) / f).string(); };

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "app/io_overlap.hpp"
 #include "core/option_set.hpp"
 #include "stereo/range.hpp"
 
@@ -28,6 +29,10 @@ std::vector<std::string> missing_required(const OptionSet& o, const std::vector<
 // of `files` exists and map.json records the options hash `hash`); the caller
 // then reports the skip. Otherwise, without --overwrite, an existing output is a
 // usage Error naming it; returns false.
+// What a map run reads (manifest, --poses, the --input directory) and writes
+// (`files` in the map directory `out`), for Tool::check_io.
+app::IoPlan map_plan(const OptionSet& o, const std::string& out, const std::vector<std::string>& files);
+
 bool map_is_current_or_writable(const std::string& stage, bool resume, bool overwrite, const std::string& out,
                                 const std::vector<std::string>& files, const std::string& hash);
 

@@ -74,6 +74,7 @@ int run_ins_to_tum(int argc, char** argv) {
   const OptionSet& o = tool.options();
   const auto t0 = clock::now();
   const std::string started = app::utc_now_iso8601(), in = o.get_string("ins"), out = o.get_string("out");
+  tool.check_io({{in}, {}, {out}, {}, {}});
   if (io::file_exists(out) && !tool.overwrite()) throw_usage(stage, out, "out", out, "exists; use --overwrite");
   const auto opt = load_options<io::InsOptions>(o, "ins.");
   const auto conv = io::ins_to_camera_poses(io::read_kit_ins(in, opt.time_unit), opt, in);

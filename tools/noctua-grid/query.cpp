@@ -112,6 +112,9 @@ int run_query(int argc, char** argv) {
   const OptionSet& o = tool.options();
   const auto t0 = std::chrono::steady_clock::now();
   const std::string started = app::utc_now_iso8601(), path_file = o.get_string("path"), out = o.get_string("out");
+  app::IoPlan plan{{o.get_string("map"), path_file}, {}, {}, {}, {}};
+  if (!out.empty()) plan.outputs.push_back(out);
+  tool.check_io(plan);
   if (!out.empty() && io::file_exists(out) && !tool.overwrite())
     throw_usage(kQueryStage, out, "out", out, "exists; use --overwrite");
   const Map map = read_map(o.get_string("map"));

@@ -209,6 +209,7 @@ int run_terrain(int argc, char** argv) {
   const std::string started = app::utc_now_iso8601(), out = o.get_string("out");
   const json options = o.output_options_json();
   const std::string hash = o.options_hash();
+  tool.check_io(map_plan(o, out, output_files()));
   if (map_is_current_or_writable(kTerrainStage, tool.resume(), tool.overwrite(), out, output_files(), hash)) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;

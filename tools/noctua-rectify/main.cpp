@@ -139,6 +139,13 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
   return verification;
 }
 
+// One manifest per shard, so that shards running at once never write the same file.
+std::string manifest_path(const Job& job, const app::Shard& shard) {
+  std::string name = shard.count == 1 ? "manifest.json"
+                                      : "manifest.shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".json";
+  return (fs::path(job.out) / name).string();
+}
+
 void write_manifest(const Job& job, const app::Shard& shard) {
   json frames = json::array();
   for (size_t i = 0; i < job.seq.frames.size(); ++i) {
@@ -149,10 +156,7 @@ void write_manifest(const Job& job, const app::Shard& shard) {
     if (!f.pose.is_null()) e["pose"] = f.pose;
     frames.push_back(e);
   }
-  // One manifest per shard, so that shards running at once never write the same file.
-  std::string name = shard.count == 1 ? "manifest.json"
-                                      : "manifest.shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".json";
-  io::write_json_atomic((fs::path(job.out) / name).string(), {{"version", 1}, {"frames", frames}, {"rig", job.seq.rig}});
+  io::write_json_atomic(manifest_path(job, shard), {{"version", 1}, {"frames", frames}, {"rig", job.seq.rig}});
 }
 
 int run(int argc, char** argv) {
@@ -180,6 +184,11 @@ int run(int argc, char** argv) {
   for (const auto& f : job.seq.frames) spec.ids.push_back(f.id);
   spec.options_hash = hash;
   spec.outputs = [&](size_t i) { return std::vector<std::string>{job.output(i, false), job.output(i, true)}; };
+  spec.inputs = [&](size_t i) { return std::vector<std::string>{job.seq.frames[i].left, job.seq.frames[i].right}; };
+  spec.io.inputs = {job.calibration_path};
+  if (!o.get_string("manifest").empty()) spec.io.inputs.push_back(o.get_string("manifest"));
+  spec.io.outputs = {manifest_path(job, tool.shard())};
+  spec.io.output_dirs = {job.out};
   spec.process = [&](size_t i) { return process_frame(tool, job, i, options, hash); };
   app::BatchResult r = app::run_batch(tool, spec);
   write_manifest(job, tool.shard());

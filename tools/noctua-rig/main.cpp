@@ -62,6 +62,7 @@ int run(int argc, char** argv) {
   for (const char* name : {kReport, kAccuracyPlot, kStoppingPlot})
     if (!out.empty()) outputs.push_back((fs::path(out) / name).string());
   // Checked before any work so that a refused run changes nothing.
+  tool.check_io({{rig_path}, {}, outputs, out.empty() ? std::vector<std::string>{} : std::vector<std::string>{out}, {}});
   if (!tool.overwrite())
     for (const auto& p : outputs)
       if (io::file_exists(p))

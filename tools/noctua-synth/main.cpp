@@ -357,8 +357,13 @@ int run(int argc, char** argv) {
   job.options = o.output_options_json();
   job.options["scene_sha256"] = sha256_file(job.scene_path);
   job.hash = sha256_hex(job.options.dump());
+  app::BatchSpec spec;
   tool.log().debug("effective configuration: " + o.effective_json().dump());
 
+  spec.io = {{job.scene_path}, {}, job.sequence_outputs(), {job.out}, {}};
+  spec.outputs = [&](size_t i) { return job.outputs(static_cast<int>(i)); };
+  for (int i = 0; i < job.frames; ++i) spec.ids.push_back(frame_id(i));
+  tool.check_io(app::batch_plan(tool, spec));
   for (const auto& p : job.sequence_outputs())
     if (io::file_exists(p) && !tool.overwrite() && !tool.resume())
       throw Error(ExitCode::kUsage, "noctua-synth: " + p + ": output exists (pass --overwrite to replace it or --resume)");
@@ -366,10 +371,7 @@ int run(int argc, char** argv) {
   synth::PlanckBand planck;
   const synth::BoardTextures boards = synth::board_textures(job.scene);
   synth::FrameContext ctx{job.scene, terrain, planck, &boards};
-  app::BatchSpec spec;
-  for (int i = 0; i < job.frames; ++i) spec.ids.push_back(frame_id(i));
   spec.options_hash = job.hash;
-  spec.outputs = [&](size_t i) { return job.outputs(static_cast<int>(i)); };
   spec.process = [&](size_t i) { return process_frame(tool, job, ctx, static_cast<int>(i)); };
   app::BatchResult r = app::run_batch(tool, spec);
   // Sequence outputs are cheap next to the frames and identical in every shard: always rewritten.
