@@ -40,7 +40,7 @@ IoPlan batch_plan(const Tool& tool, const BatchSpec& spec) {
 BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
   auto t0 = std::chrono::steady_clock::now();
   Shard shard = tool.shard();
-  tool.check_io(batch_plan(tool, spec));
+  tool.check_io(batch_plan(tool, spec), false);
   std::vector<size_t> todo;
   size_t selected = 0, skipped = 0;
   for (size_t i = 0; i < spec.ids.size(); ++i) {
@@ -63,6 +63,7 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
     }
     todo.push_back(i);
   }
+  tool.lock_output_dirs(spec.io.output_dirs);  // after the checks above, before the first write
   // Temporary files of a killed earlier run are garbage: clear them once per directory.
   std::set<std::string> dirs;
   for (size_t i : todo)

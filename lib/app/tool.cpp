@@ -82,15 +82,19 @@ Tool::Tool(std::string name, std::string summary) : name_(std::move(name)), summ
 
 Tool::~Tool() = default;
 
-void Tool::check_io(IoPlan plan) {
+void Tool::check_io(IoPlan plan, bool lock) {
   if (!config_path_.empty()) plan.settings.push_back(config_path_);
   if (!options_.get_string("log-json").empty()) plan.logs.push_back(options_.get_string("log-json"));
   check_no_overlap(name_, plan);
   for (const auto& p : plan.inputs) io::protect_input(p), io::protect_input(p + ".json");
   for (const auto& p : plan.settings) io::protect_input(p);
   log_.open_json();
+  if (lock) lock_output_dirs(plan.output_dirs);
+}
+
+void Tool::lock_output_dirs(const std::vector<std::string>& dirs) {
   // One lock per directory, however it is spelled: a second flock of it would conflict with the first.
-  for (const auto& d : plan.output_dirs) {
+  for (const auto& d : dirs) {
     std::error_code ec;
     const std::string c = std::filesystem::weakly_canonical(std::filesystem::absolute(d, ec), ec).string();
     if (locked_.insert(ec ? d : c).second) locks_.push_back(std::make_unique<DirLock>(name_, d, shard()));

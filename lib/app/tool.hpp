@@ -75,8 +75,11 @@ class Tool {
   // io::protect_input; opens the JSON log; and locks every output directory for
   // the rest of the run (DirLock, shared between shards of one run). run_batch
   // calls it; tools without a batch call it themselves.
-  // It may run more than once (each directory is locked once).
-  void check_io(IoPlan plan);
+  // It may run more than once (each directory is locked once). With lock =
+  // false the directories are checked but not locked (nor created) yet:
+  // lock_output_dirs() does that before the first write.
+  void check_io(IoPlan plan, bool lock = true);
+  void lock_output_dirs(const std::vector<std::string>& dirs);
 
   int threads() const { return options_.get_int("threads"); }
   std::string progress_mode() const { return options_.get_string("progress"); }

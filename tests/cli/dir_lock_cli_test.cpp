@@ -84,7 +84,8 @@ TEST(cli_test_dir_lock, ShardsOfOneRunShareTheDirectory) {
     HeldLock own(out + "/.noctua-lock.shard-0-of-2", LOCK_EX, "0/2");
     RunResult joined = disparity(disparity_args(dir, out), {"--shard", "1/2"});
     EXPECT_EQ(joined.exit_code, 0) << joined.describe();
-    for (const std::vector<std::string>& extra : {std::vector<std::string>{"--shard", "0/2"}, {}, {"--shard", "0/3"}}) {
+    for (const std::vector<std::string>& extra :
+         {std::vector<std::string>{"--shard", "0/2"}, {"--resume"}, {"--shard", "0/3", "--resume"}}) {
       RunResult r = disparity(disparity_args(dir, out), extra);
       EXPECT_EQ(r.exit_code, 2) << r.describe();
       expect_one_line_naming(r, {out, "in use by lock-holder-test", "shard 0/2"});

@@ -102,6 +102,8 @@ TEST(cli_test_overlap, RectifyOutIsTheRawDirectory) {
   fs::copy_file(raw.calibration, dir / "cal/rig.json");
   expect_refused("noctua-rectify", {"--manifest", raw.manifest, "--calibration", dir / "cal/rig.json", "--out", dir / "cal"},
                  dir.path(), {"output directory " + dir / "cal", dir / "cal/rig.json"});
+  expect_refused("noctua-rectify", with({"--out", dir / "rect2", "--log-json", raw.manifest}), dir.path(),
+                 {raw.manifest, "not a JSON-lines log"});
 }
 
 // --- noctua-disparity ------------------------------------------------------------
@@ -182,7 +184,7 @@ void write_sequence_of_disparities(const TempDir& dir) {
 TEST(cli_test_overlap, GridOutIsAnInput) {
   TempDir dir;
   write_sequence_of_disparities(dir);
-  for (const std::string sub : {"occupancy", "terrain"}) {
+  for (const char* sub : {"occupancy", "terrain"}) {
     const std::vector<std::string> base{sub, "--manifest", dir / "seq/manifest.json", "--input", dir / "disp", "--overwrite"};
     auto with = [&](const std::string& out) {
       std::vector<std::string> a = base;
@@ -202,6 +204,9 @@ TEST(cli_test_overlap, GridOutIsAnInput) {
   write_file(dir / "path.json", json{{"points", {{0, 0}, {1, 0}}}, {"footprint_m", 0.5}}.dump());
   expect_refused("noctua-grid", {"query", "--map", dir / "grid", "--path", dir / "path.json", "--out", dir / "path.json",
                                  "--overwrite"}, dir.path(), {"output " + dir / "path.json", kInput});
+  expect_refused("noctua-grid", {"occupancy", "--manifest", dir / "seq/manifest.json", "--input", dir / "disp", "--out",
+                                 dir / "grid2", "--log-json", dir / "seq/manifest.json"}, dir.path(),
+                 {dir / "seq/manifest.json", "not a JSON-lines log"});
 }
 
 TEST(cli_test_overlap, DetectOutIsAnInput) {
@@ -216,6 +221,8 @@ TEST(cli_test_overlap, DetectOutIsAnInput) {
   hardlink_to(dir / "boxes.json", dir / "det/000.json");
   expect_refused("noctua-detect", {dir / "disp/000.exr", "--boxes", dir / "boxes.json", "--out", dir / "det", "--overwrite"},
                  dir.path(), {dir / "det/000.json", dir / "boxes.json"});
+  expect_refused("noctua-detect", {dir / "disp/000.exr", "--boxes", dir / "boxes.json", "--out", dir / "det2",
+                                   "--log-json", dir / "boxes.json"}, dir.path(), {dir / "boxes.json", "not a JSON-lines log"});
 }
 
 // --- noctua-calibrate, noctua-synth, noctua-rig, noctua-capture ---------------------
@@ -228,6 +235,8 @@ TEST(cli_test_overlap, CalibrateOutIsItsCalibration) {
   symlink_to(cal, dir / "link.json");
   expect_refused("noctua-calibrate", {"--calibration", cal, "--export.kalibr", dir / "link.json"}, dir.path(),
                  {dir / "link.json", cal});
+  expect_refused("noctua-calibrate", {"--calibration", cal, "--out", dir / "out.json", "--log-json", cal}, dir.path(),
+                 {cal, "not a JSON-lines log"});
 }
 
 TEST(cli_test_overlap, SynthRigCaptureOutHoldsTheirInput) {
@@ -240,10 +249,14 @@ TEST(cli_test_overlap, SynthRigCaptureOutHoldsTheirInput) {
   symlink_to(dir.path(), dir / "synth-link");
   expect_refused("noctua-synth", {"--scene", dir / "poses.json", "--out", dir / "synth-link", "--frames", "1"}, dir.path(),
                  {dir / "synth-link", dir / "poses.json"});
+  expect_refused("noctua-synth", {"--scene", dir / "poses.json", "--out", dir / "synth2", "--frames", "1", "--log-json",
+                                  dir / "poses.json"}, dir.path(), {dir / "poses.json", "not a JSON-lines log"});
 
   write_file(dir / "r/rig.json", json{{"pairs", json::array()}}.dump());
   expect_refused("noctua-rig", {"--rig", dir / "r/rig.json", "--out", dir / "r", "--overwrite"}, dir.path(),
                  {dir / "r/rig.json", kInput});
+  expect_refused("noctua-rig", {"--rig", dir / "r/rig.json", "--out", dir / "r2", "--log-json", dir / "r/rig.json"},
+                 dir.path(), {dir / "r/rig.json", "not a JSON-lines log"});
 
   write_pair(dir / "rec", "left/000.png", "right/000.png", 64, 48, 4, 9);
   write_file(dir / "rec/manifest.json",
@@ -256,6 +269,8 @@ TEST(cli_test_overlap, SynthRigCaptureOutHoldsTheirInput) {
                                        .dump());
   expect_refused("noctua-capture", {"record", "--rig", dir / "cap.json", "--out", dir / "rec", "--overwrite"}, dir.path(),
                  {"output directory " + dir / "rec", kInput});
+  expect_refused("noctua-capture", {"record", "--rig", dir / "cap.json", "--out", dir / "cap2", "--log-json",
+                                    dir / "cap.json"}, dir.path(), {dir / "cap.json", "not a JSON-lines log"});
 }
 
 // --- --log-json ------------------------------------------------------------------

@@ -115,22 +115,6 @@ int record(app::Tool& tool) {
   const std::string rig_path = o.get_string("rig"), out = o.get_string("out");
   capture::CaptureRig rig = capture::parse_capture_rig(io::read_json_file(rig_path), rig_path);
   const std::string summary_path = (fs::path(out) / kSummary).string();
-  if (!o.get_bool("dry_run")) {
-    app::IoPlan plan{{rig_path}, {}, {summary_path}, {out}, {}};
-    for (const auto& c : rig.cameras) {
-      if (c.sequence.empty()) continue;
-      // A replayed recording: its directory (or manifest) and every image it lists.
-      plan.inputs.push_back(c.sequence);
-      const std::string m = fs::is_directory(c.sequence) ? (fs::path(c.sequence) / "manifest.json").string() : c.sequence;
-      try {
-        if (io::file_exists(m))
-          for (const auto& f : io::read_manifest(m).frames) plan.inputs.push_back(f.left), plan.inputs.push_back(f.right);
-      } catch (const Error&) {
-        // not a manifest this reader knows: the replay camera reports it when it opens
-      }
-    }
-    tool.check_io(plan);
-  }
   if (!o.get_bool("dry_run") && !tool.overwrite() && !tool.resume() && io::file_exists(summary_path))
     throw Error(ExitCode::kUsage, tool.name() + ": " + summary_path +
                                       ": a recording exists (pass --resume to append to it, --overwrite to replace it)");
@@ -150,6 +134,20 @@ int record(app::Tool& tool) {
     return 0;
   }
 
+  app::IoPlan plan{{rig_path}, {}, {summary_path}, {out}, {}};
+  for (const auto& c : rig.cameras) {
+    if (c.sequence.empty()) continue;
+    // A replayed recording: its directory (or manifest) and every image it lists.
+    plan.inputs.push_back(c.sequence);
+    const std::string m = fs::is_directory(c.sequence) ? (fs::path(c.sequence) / "manifest.json").string() : c.sequence;
+    try {
+      if (io::file_exists(m))
+        for (const auto& f : io::read_manifest(m).frames) plan.inputs.push_back(f.left), plan.inputs.push_back(f.right);
+    } catch (const Error&) {
+      // not a manifest this reader knows: the replay camera reports it when it opens
+    }
+  }
+  tool.check_io(plan);
   json prov = app::provenance(tool, o.output_options_json(), o.options_hash(), {rig_path}, started, 0);
   capture::WriterOptions wo;
   wo.png_compression = o.get_int("png_compression");

@@ -412,7 +412,7 @@ int run(int argc, char** argv) {
   for (const char* key : {"input", "manifest", "boxes"})
     if (!o.get_string(key).empty()) spec.io.inputs.push_back(o.get_string(key));
   spec.io.output_dirs = {job.out};
-  tool.check_io(app::batch_plan(tool, spec));  // before the tracking pass reads every frame
+  tool.check_io(app::batch_plan(tool, spec), false);  // before the tracking pass reads every frame
   if (job.obstacles)
     find_obstacles(tool, job, load_options<detect::TrackerOptions>(o, detect::kTrackPrefix),
                    load_options<detect::CorridorOptions>(o, detect::kCorridorPrefix));

@@ -363,7 +363,7 @@ int run(int argc, char** argv) {
   spec.io = {{job.scene_path}, {}, job.sequence_outputs(), {job.out}, {}};
   spec.outputs = [&](size_t i) { return job.outputs(static_cast<int>(i)); };
   for (int i = 0; i < job.frames; ++i) spec.ids.push_back(frame_id(i));
-  tool.check_io(app::batch_plan(tool, spec));
+  tool.check_io(app::batch_plan(tool, spec), false);
   for (const auto& p : job.sequence_outputs())
     if (io::file_exists(p) && !tool.overwrite() && !tool.resume())
       throw Error(ExitCode::kUsage, "noctua-synth: " + p + ": output exists (pass --overwrite to replace it or --resume)");
