@@ -145,6 +145,13 @@ TEST(cli_test_overlap, FilterOutIsAnInput) {
   symlink_to(dir / "disp", dir / "disp-link");
   expect_refused("noctua-filter", {"--input", dir / "disp", "--chain", "blob", "--out", dir / "disp-link"}, dir.path(),
                  {dir / "disp-link", kInput});
+  // The fattening filter's guide: the left image its sidecar's provenance names.
+  write_pair(dir / "rect", "left/000.png", "right/000.png", 64, 48, 8, 2);
+  json side = read_json(d + ".json");
+  side["provenance"] = {{"inputs", {{{"path", dir / "rect/left/000.png"}}}}};
+  write_file(d + ".json", side.dump());
+  expect_refused("noctua-filter", {"--input", dir / "disp", "--chain", "fattening", "--out", dir / "rect/left"}, dir.path(),
+                 {"output directory " + dir / "rect/left", dir / "rect/left/000.png"});
 }
 
 // --- noctua-evaluate -------------------------------------------------------------

@@ -330,6 +330,13 @@ int run(int argc, char** argv) {
     if (job.needs & filter::kNeedCoarse) in.push_back(f.coarse);
     if (job.needs & filter::kNeedRight) in.push_back(f.right);
     if (job.needs & filter::kNeedConfidence) in.push_back(f.confidence);
+    if (job.needs & filter::kNeedImage) {
+      try {  // the left image named by the disparity's sidecar
+        in.push_back(guide_image(job, f, io::read_sidecar(f.disparity).value_or(json::object())));
+      } catch (const Error&) {
+        // no guide image: the frame reports it when it runs
+      }
+    }
     return in;
   };
   for (const char* key : {"input", "manifest", "image", "mask_image", "mask_track"})
