@@ -7,6 +7,7 @@
 #include "io/disparity_codec.hpp"
 #include "io/image_io.hpp"
 #include "io/json_file.hpp"
+#include "io/manifest.hpp"
 #include "io/sidecar.hpp"
 
 namespace fs = std::filesystem;
@@ -42,6 +43,15 @@ app::IoPlan map_plan(const OptionSet& o, const std::string& out, const std::vect
   app::IoPlan plan;
   for (const char* key : {"manifest", "poses", "input"})
     if (o.find(key) && !o.get_string(key).empty()) plan.inputs.push_back(o.get_string(key));
+  try {  // each frame's disparity, and its left image when the vegetation step reads it
+    const bool left = o.find("vegetation.enable") && o.get_bool("vegetation.enable");
+    for (const auto& f : io::read_manifest(o.get_string("manifest")).frames) {
+      plan.inputs.push_back((fs::path(o.get_string("input")) / (f.id + o.get_string("input_suffix"))).string());
+      if (left) plan.inputs.push_back(f.left);
+    }
+  } catch (const Error&) {
+    // the run reports a bad manifest where it reads it
+  }
   for (const auto& f : files) plan.outputs.push_back((fs::path(out) / f).string());
   plan.output_dirs = {out};
   return plan;

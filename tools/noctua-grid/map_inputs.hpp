@@ -29,7 +29,8 @@ std::vector<std::string> missing_required(const OptionSet& o, const std::vector<
 // of `files` exists and map.json records the options hash `hash`); the caller
 // then reports the skip. Otherwise, without --overwrite, an existing output is a
 // usage Error naming it; returns false.
-// What a map run reads (manifest, --poses, the --input directory) and writes
+// What a map run reads (manifest, --poses, the --input directory, each frame's
+// disparity and, for the vegetation step, left image) and writes
 // (`files` in the map directory `out`), for Tool::check_io.
 app::IoPlan map_plan(const OptionSet& o, const std::string& out, const std::vector<std::string>& files);
 
