@@ -10,19 +10,33 @@
 #include "app/progress.hpp"
 #include "core/parallel.hpp"
 #include "io/atomic_file.hpp"
+#include "io/json_file.hpp"
 #include "io/sidecar.hpp"
 
 namespace noctua::app {
 using nlohmann::json;
 
+namespace {
+
+std::string options_hash_of(const json& j) {
+  const auto p = j.find("provenance");
+  return p != j.end() && p->is_object() ? p->value("options_hash", std::string()) : std::string();
+}
+
+}  // namespace
+
 bool output_is_current(const std::string& output, const std::string& hash) {
   if (!io::file_exists(output)) return false;
   try {
-    auto side = io::read_sidecar(output);
-    return side && side->contains("provenance") &&
-           (*side)["provenance"].value("options_hash", std::string()) == hash;
-  } catch (const Error&) {
-    return false;  // an unreadable sidecar means the frame must be redone
+    if (auto side = io::read_sidecar(output)) return options_hash_of(*side) == hash && io::sidecar_describes(*side, output);
+    // No sidecar: only a JSON output that records its own provenance (noctua-detect's
+    // <id>.json) can be current; being one atomic file, it is whole or absent.
+    const std::string ext = std::filesystem::path(output).extension().string();
+    if (ext != ".json") return false;
+    const json j = io::read_json_file(output);
+    return j.is_object() && options_hash_of(j) == hash;
+  } catch (const std::exception&) {
+    return false;  // an unreadable sidecar or output means the frame must be redone
   }
 }
 
@@ -36,8 +50,8 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
     ++selected;
     auto outs = spec.outputs(i);
     if (tool.resume()) {
-      bool complete = output_is_current(outs.front(), spec.options_hash);
-      for (const auto& o : outs) complete = complete && io::file_exists(o);
+      bool complete = true;
+      for (const auto& o : outs) complete = complete && output_is_current(o, spec.options_hash);
       if (complete) {
         ++skipped;
         continue;
@@ -52,9 +66,16 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
     todo.push_back(i);
   }
   // Temporary files of a killed earlier run are garbage: clear them once per directory.
+  // An output named like a temporary file could be taken for one: refused.
   std::set<std::string> dirs;
   for (size_t i : todo)
-    for (const auto& o : spec.outputs(i)) dirs.insert(std::filesystem::path(o).parent_path().string());
+    for (const auto& o : spec.outputs(i)) {
+      if (io::is_temp_name(std::filesystem::path(o).filename().string()))
+        throw Error(ExitCode::kUsage, tool.name() + ": frame " + spec.ids[i] + ": output " + o +
+                                          ": begins with the temporary-file prefix " + io::kTempPrefix +
+                                          " (reserved for files being written); rename the frame");
+      dirs.insert(std::filesystem::path(o).parent_path().string());
+    }
   int stale = 0;
   for (const auto& d : dirs) stale += io::remove_stale_temps(d);
   if (stale) tool.log().info("removed " + std::to_string(stale) + " temporary files of an interrupted run");

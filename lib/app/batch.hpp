@@ -3,9 +3,13 @@
 // overwrite/resume decision per frame, TBB-parallel execution in a --threads
 // arena, per-frame failure isolation, progress, JSON log events and a summary.
 //
-// A frame is complete when all its outputs exist and the sidecar of its first
-// output records the run's options hash; --resume skips complete frames and
-// redoes the others. Without --resume or --overwrite an existing output is a usage
+// A frame is complete when every one of its outputs is current (output_is_current):
+// its sidecar records the run's options hash and the output's size and sha256, so an
+// output replaced after its sidecar (a run killed between the two writes, possibly
+// with other options) is never taken for done. --resume skips complete frames and
+// redoes the others. Before any frame runs, the provably dead temporary files of
+// the output directories are removed (io::remove_stale_temps), and an output whose
+// name begins with the temporary-file prefix is a usage error naming the frame. Without --resume or --overwrite an existing output is a usage
 // error raised before any frame runs. When several frames run, a failing frame is
 // reported and the others continue (exit code 3); when exactly one frame runs, its
 // error is rethrown so a single pair behaves like a single command.
@@ -20,7 +24,8 @@ namespace noctua::app {
 
 struct BatchSpec {
   std::vector<std::string> ids;  // all frames of the sequence, in order
-  // Output files of frame i; the first one's sidecar carries the options hash.
+  // Output files of frame i, each with a sidecar (io::write_sidecar) or, for a JSON
+  // output, its own "provenance" block.
   std::function<std::vector<std::string>(size_t)> outputs;
   // Does frame i: reads, computes, writes every output (atomically). Returns a
   // small JSON summary of the frame (stats) for the log. Throws on failure.
@@ -35,7 +40,9 @@ struct BatchResult {
 
 BatchResult run_batch(Tool& tool, const BatchSpec& spec);
 
-// True when `output` exists and its sidecar's provenance.options_hash == hash.
+// True when `output` exists, its sidecar's provenance.options_hash == hash and the
+// sidecar describes its bytes (io::sidecar_describes); an output without a sidecar
+// is current only if it is a JSON document whose own provenance.options_hash == hash.
 bool output_is_current(const std::string& output, const std::string& hash);
 
 }  // namespace noctua::app

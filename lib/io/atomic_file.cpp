@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -14,16 +15,72 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/sha256.hpp"
 
 namespace noctua::io {
 namespace fs = std::filesystem;
 
+namespace {
+
+std::string first_line_of(const char* path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
+// NOCTUA_FAULT_AFTER_WRITES as a positive count, else 0 (no fault).
+long fault_after_writes() {
+  static const long n = [] {
+    const char* v = std::getenv("NOCTUA_FAULT_AFTER_WRITES");
+    if (v == nullptr || *v == '\0') return 0L;
+    char* end = nullptr;
+    errno = 0;
+    long x = std::strtol(v, &end, 10);
+    return (*end == '\0' && errno == 0 && x > 0) ? x : 0L;
+  }();
+  return n;
+}
+
+void maybe_inject_fault(const std::string& path) {
+  static std::atomic<long> commits{0};
+  const long limit = fault_after_writes();
+  if (limit == 0 || ++commits != limit) return;
+  const std::string line =
+      "fault injection: killed after atomic write " + std::to_string(limit) + ": " + path + "\n";
+  (void)!::write(STDERR_FILENO, line.data(), line.size());
+  ::raise(SIGKILL);
+}
+
+}  // namespace
+
+bool is_temp_name(const std::string& filename) { return filename.rfind(kTempPrefix, 0) == 0; }
+
+const std::string& temp_writer_id() {
+  // A pid names a process only within one PID namespace of one boot of one host.
+  static const std::string id = [] {
+    char host[HOST_NAME_MAX + 1] = {};
+    ::gethostname(host, sizeof host - 1);
+    char ns[64] = {};
+    (void)!::readlink("/proc/self/ns/pid", ns, sizeof ns - 1);
+    return sha256_hex(std::string(host) + "\n" + first_line_of("/proc/sys/kernel/random/boot_id") + "\n" + ns)
+        .substr(0, 12);
+  }();
+  return id;
+}
+
 std::string temp_sibling(const std::string& path) {
   static std::atomic<unsigned> counter{0};
   fs::path p(path);
-  std::string name = ".noctua-tmp-" + std::to_string(::getpid()) + "-" +
-                     std::to_string(counter++) + "-" + p.filename().string();
-  return (p.parent_path() / name).string();
+  std::string head = kTempPrefix + temp_writer_id() + "-" + std::to_string(::getpid()) + "-" +
+                     std::to_string(counter++) + "-";
+  std::string name = p.filename().string();
+  if (head.size() + name.size() > NAME_MAX) {
+    // Only the extension matters to the writers (it picks the format); a long one is no format.
+    std::string ext = p.extension().string();
+    name = sha256_hex(name).substr(0, 16) + (ext.size() <= 32 ? ext : "");
+  }
+  return (p.parent_path() / (head + name)).string();
 }
 
 void commit_temp(const std::string& tmp, const std::string& path) {
@@ -32,6 +89,7 @@ void commit_temp(const std::string& tmp, const std::string& path) {
     std::remove(tmp.c_str());
     throw_runtime("", path, "cannot move output into place: " + why);
   }
+  maybe_inject_fault(path);
 }
 
 void make_parent_dirs(const std::string& path) {
@@ -97,17 +155,31 @@ bool file_exists(const std::string& path) {
 
 namespace noctua::io {
 
+namespace {
+
+// True only for a temp_sibling name of this host, boot and PID namespace whose pid
+// no longer runs.
+bool provably_dead(const std::string& name) {
+  const std::string mine = kTempPrefix + temp_writer_id() + "-";
+  if (name.compare(0, mine.size(), mine) != 0) return false;
+  const char* digits = name.c_str() + mine.size();
+  char* end = nullptr;
+  errno = 0;
+  const long pid = std::strtol(digits, &end, 10);
+  if (end == digits || *end != '-' || errno != 0 || pid <= 0 || pid > INT_MAX) return false;
+  if (pid == ::getpid()) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;  // EPERM: alive, another user's
+}
+
+}  // namespace
+
 int remove_stale_temps(const std::string& dir) {
-  static const std::string prefix = ".noctua-tmp-";
   std::error_code ec;
   int removed = 0;
   for (const auto& e : fs::directory_iterator(dir.empty() ? "." : dir, ec)) {
-    std::string name = e.path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (pid <= 0 || (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)) {
-      if (fs::remove(e.path(), ec)) ++removed;
-    }
+    const std::string name = e.path().filename().string();
+    if (!is_temp_name(name) || !e.is_regular_file(ec) || e.is_symlink(ec) || !provably_dead(name)) continue;
+    if (fs::remove(e.path(), ec)) ++removed;
   }
   return removed;
 }

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "io/atomic_file.hpp"
 #include "io/json_file.hpp"
 #include "io/pose_json.hpp"
 
@@ -18,6 +19,14 @@ void check_frame_id(const std::string& id, const std::string& source) {
   bool bad = id.empty() || id[0] == '/' || id.find("..") != std::string::npos ||
              id.find('\\') != std::string::npos;
   if (bad) throw_usage("", source, "id", id, "frame ids must be non-empty relative names without '..'");
+  refuse_temp_id(id, source);
+}
+
+void refuse_temp_id(const std::string& id, const std::string& source) {
+  for (const auto& part : fs::path(id))
+    if (is_temp_name(part.string()))
+      throw_usage("", source, "id", id,
+                  std::string("frame ids may not begin with the temporary-file prefix ") + kTempPrefix);
 }
 
 namespace {
@@ -114,6 +123,7 @@ Sequence sequence_from_globs(const std::string& left_glob, const std::string& ri
   for (size_t i = 0; i < lefts.size(); ++i) {
     Frame f;
     f.id = fs::path(lefts[i]).stem().string();
+    refuse_temp_id(f.id, lefts[i]);
     if (!seen.insert(f.id).second) throw_usage("", lefts[i], "id", f.id, "two left files share this stem");
     f.left = lefts[i];
     f.right = rights[i];
@@ -127,6 +137,7 @@ Sequence single_pair(const std::string& left, const std::string& right) {
   seq.source = left;
   Frame f;
   f.id = fs::path(left).stem().string();
+  refuse_temp_id(f.id, left);
   f.left = left;
   f.right = right;
   seq.frames.push_back(std::move(f));
@@ -159,7 +170,7 @@ std::vector<std::string> disparity_ids(const std::string& dir, const std::string
   std::vector<std::string> ids;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string name = fs::relative(e.path(), dir).generic_string();
-    if (!e.is_regular_file() || !ends_with(name, suffix)) continue;
+    if (!e.is_regular_file() || !ends_with(name, suffix) || is_temp_name(e.path().filename().string())) continue;
     bool derived = false;
     for (const auto& a : kDerived) derived = derived || (a != suffix && ends_with(name, a));
     const std::string id = name.substr(0, name.size() - suffix.size());

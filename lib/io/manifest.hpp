@@ -49,11 +49,16 @@ std::vector<std::optional<Rigid>> camera_poses(const Sequence& seq);
 // hold directories, "kitti2015/000045"), sorted. Skipped: the derived files
 // noctua-disparity and noctua-filter write beside a disparity (.confidence.exr,
 // .depth.exr, .sigma.exr, .removed.exr, .right.exr) and, for suffix ".exr", the
-// other pyramid levels <id>.L<k>.exr. Throws a usage Error (key "input") when
+// other pyramid levels <id>.L<k>.exr, and files being written (or left by a killed
+// writer) whose names begin with io::kTempPrefix. Throws a usage Error (key "input") when
 // `dir` is no directory or holds none.
 std::vector<std::string> disparity_ids(const std::string& dir, const std::string& suffix);
 
-// An id usable as a relative output path: non-empty, no "..", not absolute.
+// An id usable as a relative output path: non-empty, no "..", not absolute, and no
+// part beginning with the temporary-file prefix (refuse_temp_id).
 void check_frame_id(const std::string& id, const std::string& source);
+// Throws a usage Error naming `source` and the id when a part of `id` begins with
+// io::kTempPrefix: such an output could be taken for a dead writer's temporary file.
+void refuse_temp_id(const std::string& id, const std::string& source);
 
 }  // namespace noctua::io

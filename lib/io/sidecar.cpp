@@ -1,8 +1,11 @@
 #include "io/sidecar.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 
 #include "core/error.hpp"
+#include "core/sha256.hpp"
 #include "io/atomic_file.hpp"
 #include "io/json_file.hpp"
 
@@ -21,7 +24,27 @@ std::optional<json> read_sidecar(const std::string& file) {
 
 void write_sidecar(const std::string& file, json sidecar) {
   sidecar["schema"] = kSidecarSchema;
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+  if (ec) throw_runtime("", file, "cannot describe in a sidecar: " + ec.message());
+  sidecar["file"] = {{"bytes", bytes}, {"sha256", sha256_file(file)}};
   write_json_atomic(sidecar_path(file), sidecar);
+}
+
+bool sidecar_describes(const json& sidecar, const std::string& file) {
+  if (!sidecar.is_object()) return false;
+  const auto block = sidecar.find("file");
+  if (block == sidecar.end() || !block->is_object()) return false;
+  const auto size = block->find("bytes"), hash = block->find("sha256");
+  if (size == block->end() || !size->is_number_unsigned() || hash == block->end() || !hash->is_string()) return false;
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+  if (ec || bytes != size->get<std::uintmax_t>()) return false;
+  try {
+    return sha256_file(file) == hash->get<std::string>();
+  } catch (const Error&) {
+    return false;
+  }
 }
 
 json CameraModel::to_json() const {

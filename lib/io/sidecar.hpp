@@ -14,8 +14,16 @@ std::string sidecar_path(const std::string& file);  // file + ".json"
 
 // The sidecar of `file` if it exists; malformed JSON throws a usage Error naming it.
 std::optional<nlohmann::json> read_sidecar(const std::string& file);
-// Atomic; adds "schema": kSidecarSchema.
+// Atomic; adds "schema": kSidecarSchema and the "file" block {"bytes", "sha256"} of
+// `file`, which must be written (committed) first: image and sidecar then form one
+// unit, and a file replaced after its sidecar (a run killed between the two) no
+// longer matches it (sidecar_describes). Throws a runtime Error when `file` cannot be read.
 void write_sidecar(const std::string& file, nlohmann::json sidecar);
+
+// True when `sidecar` has a "file" block and `file` has exactly that size and sha256
+// (the size is compared first, so most mismatches cost no hashing). False when the
+// block is missing (a sidecar of an older version) or `file` cannot be read.
+bool sidecar_describes(const nlohmann::json& sidecar, const std::string& file);
 
 // Pinhole model of a rectified image at a pyramid level (values are for this image).
 struct CameraModel {

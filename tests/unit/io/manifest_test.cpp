@@ -183,5 +183,34 @@ TEST(SinglePair, IdIsTheLeftStem) {
   EXPECT_EQ(s.frames[0].right, "/data/r/frame_07.png");
 }
 
+// An output named like a temporary file would be deleted as a dead writer's leftover.
+TEST(Manifest, IdsWithTheTempPrefixAreRefusedNamingTheSource) {
+  for (const char* id : {".noctua-tmp-0-0-x", "seq/.noctua-tmp-a"}) {
+    TempDir dir;
+    const std::string m =
+        manifest_error(dir, json{{"frames", {{{"id", id}, {"left", "l.png"}, {"right", "r.png"}}}}});
+    EXPECT_CONTAINS(m, std::string("id = ") + id);
+    EXPECT_CONTAINS(m, ".noctua-tmp-");
+  }
+  TempDir dir;
+  touch(dir.file("l/.noctua-tmp-1.png"));
+  touch(dir.file("r/.noctua-tmp-1.png"));
+  EXPECT_CONTAINS(error_message([&] { sequence_from_globs(dir.file("l/.*.png"), dir.file("r/.*.png")); },
+                                ExitCode::kUsage),
+                  dir.file("l/.noctua-tmp-1.png"));
+  EXPECT_CONTAINS(error_message([&] { single_pair(dir.file("l/.noctua-tmp-1.png"), "r.png"); }, ExitCode::kUsage),
+                  ".noctua-tmp-1");
+  EXPECT_NO_THROW(check_frame_id("noctua-tmp-ok", "x"));
+}
+
+// A file being written (or left by a killed writer) beside the disparities is no frame.
+TEST(DisparityIds, TemporaryFilesAreNoFrames) {
+  TempDir dir;
+  touch(dir.file("a.exr"));
+  touch(dir.file(".noctua-tmp-0123456789ab-77-0-b.exr"));
+  touch(dir.file("sub/.noctua-tmp-c.exr"));
+  EXPECT_EQ(disparity_ids(dir.path().string(), ".exr"), std::vector<std::string>{"a"});
+}
+
 }  // namespace
 }  // namespace noctua::io

@@ -129,6 +129,7 @@ TEST(Sidecar, WriteAddsSchemaAndReadsBack) {
   const std::string file = dir.file("disp.exr");
   EXPECT_EQ(sidecar_path(file), file + ".json");
   EXPECT_FALSE(read_sidecar(file).has_value());
+  test::write_bytes(file, "disparity bytes");
   write_sidecar(file, json{{"tool", "noctua-disparity"}, {"camera", valid_camera()}});
   const auto side = read_sidecar(file);
   ASSERT_TRUE(side.has_value());
@@ -136,6 +137,32 @@ TEST(Sidecar, WriteAddsSchemaAndReadsBack) {
   EXPECT_EQ((*side)["tool"], "noctua-disparity");
   EXPECT_EQ(CameraModel::from_json((*side)["camera"], sidecar_path(file)).width, 1242);
   EXPECT_FALSE(test::has_temp_files(dir.path()));
+}
+
+// The sidecar records the bytes it describes: a file replaced after its sidecar
+// was written (a run killed between the two) is told apart.
+TEST(Sidecar, RecordsTheFilesSizeAndSha256) {
+  TempDir dir;
+  const std::string file = dir.file("disp.exr");
+  EXPECT_CONTAINS(error_message([&] { write_sidecar(file, json::object()); }, ExitCode::kRuntime), file);
+  EXPECT_FALSE(read_sidecar(file).has_value()) << "no sidecar for a file that is not there";
+  test::write_bytes(file, "abc");
+  write_sidecar(file, json{{"tool", "x"}});
+  const json side = *read_sidecar(file);
+  EXPECT_EQ(side["file"]["bytes"], 3);
+  EXPECT_EQ(side["file"]["sha256"], "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_TRUE(sidecar_describes(side, file));
+  test::write_bytes(file, "abd");  // same size, other bytes
+  EXPECT_FALSE(sidecar_describes(side, file));
+  test::write_bytes(file, "abcd");
+  EXPECT_FALSE(sidecar_describes(side, file));
+  test::write_bytes(file, "abc");
+  json old = side;
+  old.erase("file");  // a sidecar of an older version
+  EXPECT_FALSE(sidecar_describes(old, file));
+  old["file"] = {{"bytes", "3"}, {"sha256", side["file"]["sha256"]}};
+  EXPECT_FALSE(sidecar_describes(old, file));
+  EXPECT_FALSE(sidecar_describes(side, dir.file("gone.exr")));
 }
 
 TEST(Sidecar, MalformedSidecarIsAUsageErrorNamingIt) {
