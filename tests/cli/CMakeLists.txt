@@ -99,3 +99,12 @@ add_dependencies(pipeline_cli_test noctua-synth noctua-rectify noctua-disparity 
                  noctua-evaluate)
 target_compile_definitions(pipeline_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                            NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Issue 20's resume proof: noctua-rectify, -disparity and -filter killed after each of
+# their 37 atomic writes (NOCTUA_FAULT_AFTER_WRITES) and resumed with either option set:
+# about 130 tool runs, two at a time, ~80 s CPU (mostly process start-up, which the
+# sanitizers would double), so labelled slow: the Release pass runs it.
+noctua_add_test(resume_fault_cli_test SOURCES resume_fault_cli_test.cpp LIBS cli_helpers noctua_io noctua_calib
+                LABELS slow)
+add_dependencies(resume_fault_cli_test noctua-rectify noctua-disparity noctua-filter)
+target_include_directories(resume_fault_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
+target_compile_definitions(resume_fault_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
