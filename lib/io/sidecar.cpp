@@ -24,19 +24,21 @@ std::optional<json> read_sidecar(const std::string& file) {
 
 void write_sidecar(const std::string& file, json sidecar) {
   sidecar["schema"] = kSidecarSchema;
-  std::error_code ec;
-  const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
-  if (ec) throw_runtime("", file, "cannot describe in a sidecar: " + ec.message());
-  sidecar["file"] = {{"bytes", bytes}, {"sha256", sha256_file(file)}};
+  sidecar["file"] = file_block(file);
   write_json_atomic(sidecar_path(file), sidecar);
 }
 
-bool sidecar_describes(const json& sidecar, const std::string& file) {
-  if (!sidecar.is_object()) return false;
-  const auto block = sidecar.find("file");
-  if (block == sidecar.end() || !block->is_object()) return false;
-  const auto size = block->find("bytes"), hash = block->find("sha256");
-  if (size == block->end() || !size->is_number_unsigned() || hash == block->end() || !hash->is_string()) return false;
+json file_block(const std::string& file) {
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+  if (ec) throw_runtime("", file, "cannot describe in a sidecar: " + ec.message());
+  return {{"bytes", bytes}, {"sha256", sha256_file(file)}};
+}
+
+bool file_matches_block(const json& block, const std::string& file) {
+  if (!block.is_object()) return false;
+  const auto size = block.find("bytes"), hash = block.find("sha256");
+  if (size == block.end() || !size->is_number_unsigned() || hash == block.end() || !hash->is_string()) return false;
   std::error_code ec;
   const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
   if (ec || bytes != size->get<std::uintmax_t>()) return false;
@@ -45,6 +47,12 @@ bool sidecar_describes(const json& sidecar, const std::string& file) {
   } catch (const Error&) {
     return false;
   }
+}
+
+bool sidecar_describes(const json& sidecar, const std::string& file) {
+  if (!sidecar.is_object()) return false;
+  const auto block = sidecar.find("file");
+  return block != sidecar.end() && file_matches_block(*block, file);
 }
 
 json CameraModel::to_json() const {

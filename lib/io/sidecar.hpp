@@ -20,9 +20,15 @@ std::optional<nlohmann::json> read_sidecar(const std::string& file);
 // longer matches it (sidecar_describes). Throws a runtime Error when `file` cannot be read.
 void write_sidecar(const std::string& file, nlohmann::json sidecar);
 
-// True when `sidecar` has a "file" block and `file` has exactly that size and sha256
-// (the size is compared first, so most mismatches cost no hashing). False when the
-// block is missing (a sidecar of an older version) or `file` cannot be read.
+// The "file" block of `file`'s sidecar: {"bytes": size, "sha256": hex digest}.
+// Throws a runtime Error naming `file` when it cannot be read.
+nlohmann::json file_block(const std::string& file);
+// True when `block` is such a block and `file` has exactly that size and sha256 (the
+// size is compared first, so most mismatches cost no hashing); false for anything
+// else, a missing or unreadable file included.
+bool file_matches_block(const nlohmann::json& block, const std::string& file);
+// file_matches_block on the sidecar's "file" block; false when it has none (a
+// sidecar of an older version).
 bool sidecar_describes(const nlohmann::json& sidecar, const std::string& file);
 
 // Pinhole model of a rectified image at a pyramid level (values are for this image).

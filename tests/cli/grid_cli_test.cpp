@@ -114,6 +114,12 @@ TEST(cli_test_grid, SameMapForOneAndTwoThreadsAndNoSilentOverwrite) {
   RunResult resumed = run_tool("noctua-grid", a);
   EXPECT_EQ(resumed.exit_code, 0) << resumed.describe();
   EXPECT_EQ(resumed.json()["skipped"], true);
+  // A file replaced after map.json was written (a run with other options killed before
+  // its map.json) no longer matches map.json's "files": the map is not taken for current.
+  write_file(dir / "a/costmap.yaml", read_file(dir / "a/costmap.yaml") + "# another run\n");
+  RunResult stale = run_tool("noctua-grid", a);
+  EXPECT_EQ(stale.exit_code, 2) << stale.describe();
+  expect_one_line_naming(stale, {"--overwrite"});
 }
 
 // --poses: the manifest's camera poses written as TUM text give the same map,

@@ -158,7 +158,8 @@ int run_occupancy(int argc, char** argv) {
   const json mapj{{"kind", "occupancy_map"}, {"schema", io::kSidecarSchema}, {"grid", frame_block},
                   {"layers", {{"probability", "occupancy.exr"}, {"costmap", "costmap.png"}, {"costmap_yaml", "costmap.yaml"},
                               {"occupied_voxels", "occupied.ply"}}},
-                  {"stats", stats}, {"frames", per_frame}, {"provenance", prov}};
+                  {"stats", stats}, {"frames", per_frame}, {"provenance", prov},
+                  {"files", grid_tool::map_files_block(out, {std::begin(kOutputs), std::end(kOutputs)})}};
   io::write_text_atomic(path("map.json"), mapj.dump(2) + "\n");  // last: marks the map complete
   std::cout << json{{"frames", frames.size()}, {"out", out}, {"stats", stats}}.dump(2) << "\n";
   return 0;

@@ -38,16 +38,25 @@ std::vector<std::string> missing_required(const OptionSet& o, const std::vector<
   return v;
 }
 
+nlohmann::json map_files_block(const std::string& out, const std::vector<std::string>& files) {
+  nlohmann::json block = nlohmann::json::object();
+  for (const auto& f : files)
+    if (f != "map.json") block[f] = io::file_block((fs::path(out) / f).string());
+  return block;
+}
+
 bool map_is_current_or_writable(const std::string& stage, bool resume, bool overwrite, const std::string& out,
                                 const std::vector<std::string>& files, const std::string& hash) {
   auto in_out = [&](const std::string& f) { return (fs::path(out) / f).string(); };
-  if (resume) {
-    bool current = true;
-    for (const auto& f : files) current = current && io::file_exists(in_out(f));
+  if (resume && io::file_exists(in_out("map.json"))) {
     try {
-      const nlohmann::json m = current ? io::read_json_file(in_out("map.json")) : nlohmann::json();
-      if (current && m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash) return true;
-    } catch (const Error&) {
+      const nlohmann::json m = io::read_json_file(in_out("map.json"));
+      bool current = m.contains("provenance") && m["provenance"].value("options_hash", std::string()) == hash &&
+                     m.contains("files") && m["files"].is_object();
+      for (const auto& f : files)
+        current = current && (f == "map.json" || (m["files"].contains(f) && io::file_matches_block(m["files"][f], in_out(f))));
+      if (current) return true;
+    } catch (const std::exception&) {
       // an unreadable map.json is an incomplete map: made again below
     }
   }

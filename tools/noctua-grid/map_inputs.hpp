@@ -3,6 +3,7 @@
 // disparity with its camera model, and the --resume / --overwrite check of a
 // map directory.
 #include <opencv2/core.hpp>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,10 +25,15 @@ std::pair<cv::Mat, stereo::StereoGeometry> read_disparity_with_camera(const std:
 std::vector<std::string> missing_required(const OptionSet& o, const std::vector<std::string>& keys,
                                           const std::string& one_output = "");
 
-// Before a map run: true when --resume finds the map in `out` current (every one
-// of `files` exists and map.json records the options hash `hash`); the caller
-// then reports the skip. Otherwise, without --overwrite, an existing output is a
-// usage Error naming it; returns false.
+// The "files" block of map.json: io::file_block of each of `files` in `out` but
+// map.json itself, which is written last and so commits the map as one unit.
+nlohmann::json map_files_block(const std::string& out, const std::vector<std::string>& files);
+
+// Before a map run: true when --resume finds the map in `out` current (map.json
+// records the options hash `hash` and, in its "files" block, the exact bytes of
+// every other one of `files`, so a file replaced by a run killed before its
+// map.json is never kept); the caller then reports the skip. Otherwise, without
+// --overwrite, an existing output is a usage Error naming it; returns false.
 bool map_is_current_or_writable(const std::string& stage, bool resume, bool overwrite, const std::string& out,
                                 const std::vector<std::string>& files, const std::string& hash);
 

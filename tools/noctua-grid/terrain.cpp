@@ -315,7 +315,8 @@ int run_terrain(int argc, char** argv) {
   app::put_measured(stats, "update_ms_total", update_ms);
   app::put_measured(stats, "update_ms_per_frame", update_ms / double(frames.size()));
   const json mapj{{"kind", "terrain_map"}, {"schema", io::kSidecarSchema}, {"window", window}, {"grid", frame_block},
-                  {"layers", layers}, {"stats", stats}, {"frames", per_frame}, {"provenance", prov}};
+                  {"layers", layers}, {"stats", stats}, {"frames", per_frame}, {"provenance", prov},
+                  {"files", map_files_block(out, output_files())}};
   io::write_text_atomic(path("map.json"), mapj.dump(2) + "\n");  // last: marks the map complete
   std::cout << json{{"frames", frames.size()}, {"out", out}, {"window", window}, {"stats", stats}}.dump(2) << "\n";
   return 0;
