@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include <chrono>
+#include <climits>
 #include <filesystem>
 #include <set>
 #include <mutex>
@@ -66,14 +67,23 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
     todo.push_back(i);
   }
   // Temporary files of a killed earlier run are garbage: clear them once per directory.
-  // An output named like a temporary file could be taken for one: refused.
+  // An output named like a temporary file could be taken for one, and one whose
+  // sidecar's name would not fit in a directory entry would be written without it:
+  // both refused before anything is written.
   std::set<std::string> dirs;
   for (size_t i : todo)
     for (const auto& o : spec.outputs(i)) {
-      if (io::is_temp_name(std::filesystem::path(o).filename().string()))
-        throw Error(ExitCode::kUsage, tool.name() + ": frame " + spec.ids[i] + ": output " + o +
-                                          ": begins with the temporary-file prefix " + io::kTempPrefix +
-                                          " (reserved for files being written); rename the frame");
+      const std::string name = std::filesystem::path(o).filename().string();
+      auto refuse = [&](const std::string& why) {
+        throw Error(ExitCode::kUsage, tool.name() + ": frame " + spec.ids[i] + ": output " + o + ": " + why);
+      };
+      if (io::is_temp_name(name))
+        refuse(std::string("begins with the temporary-file prefix ") + io::kTempPrefix +
+               " (reserved for files being written); rename the frame");
+      const size_t sidecar_name = name.size() + (std::filesystem::path(o).extension() == ".json" ? 0 : 5);
+      if (sidecar_name > NAME_MAX)
+        refuse("the name and its sidecar's (\".json\" added) must fit in " + std::to_string(NAME_MAX) +
+               " bytes; shorten the frame id");
       dirs.insert(std::filesystem::path(o).parent_path().string());
     }
   int stale = 0;

@@ -8,8 +8,9 @@
 // output replaced after its sidecar (a run killed between the two writes, possibly
 // with other options) is never taken for done. --resume skips complete frames and
 // redoes the others. Before any frame runs, the provably dead temporary files of
-// the output directories are removed (io::remove_stale_temps), and an output whose
-// name begins with the temporary-file prefix is a usage error naming the frame. Without --resume or --overwrite an existing output is a usage
+// the output directories are removed (io::remove_stale_temps); an output whose
+// name begins with the temporary-file prefix, or whose sidecar's name would exceed
+// NAME_MAX (255 bytes), is a usage error naming the frame. Without --resume or --overwrite an existing output is a usage
 // error raised before any frame runs. When several frames run, a failing frame is
 // reported and the others continue (exit code 3); when exactly one frame runs, its
 // error is rethrown so a single pair behaves like a single command.

@@ -148,5 +148,48 @@ TEST_F(cli_test_resume_options, MissingOrForeignFramesAreRedone) {
   EXPECT_NE(read_json(dir / "out/004.exr.json")["provenance"]["options_hash"], "0000");
 }
 
+// Names near NAME_MAX: an output whose sidecar name just fits is written and resumed;
+// one longer is refused before anything is written (its sidecar could not exist).
+TEST(cli_test_resume, LongFrameNamesWorkUpToTheSidecarsLimit) {
+  TempDir dir;
+  const std::string fits(246, 'f'), too_long(251, 'g');  // <id>.exr.json: 255 and 260 bytes
+  for (const auto& id : {fits, too_long}) write_pair(dir / id, "left/" + id + ".png", "right/" + id + ".png", 64, 48, 5, 9);
+  auto args = [&](const std::string& id, const std::string& out) {
+    return std::vector<std::string>{"--left", dir / (id + "/left/*.png"), "--right", dir / (id + "/right/*.png"),
+                                    "--out", out, "--max_disparity", "16"};
+  };
+  RunResult r = run_tool("noctua-disparity", args(fits, dir / "ok"));
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_TRUE(exists(dir / ("ok/" + fits + ".exr.json")));
+  EXPECT_TRUE(temp_files(dir / "ok").empty());
+  auto again = args(fits, dir / "ok");
+  again.push_back("--resume");
+  RunResult resumed = run_tool("noctua-disparity", again);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.describe();
+  EXPECT_EQ(resumed.json()["skipped"], 1);
+
+  RunResult refused = run_tool("noctua-disparity", args(too_long, dir / "long"));
+  EXPECT_EQ(refused.exit_code, 2) << refused.describe();
+  expect_one_line_naming(refused, {"frame " + too_long, "sidecar", "255"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "long")) << "nothing is written";
+}
+
+// An output named like a temporary file would be deleted as a dead writer's: refused.
+TEST(cli_test_resume, FrameIdsWithTheTempPrefixAreRefused) {
+  TempDir dir;
+  const std::string id = ".noctua-tmp-0123456789ab-1-0-x";
+  write_pair(dir.path(), "left/" + id + ".png", "right/" + id + ".png", 64, 48, 5, 9);
+  write_file(dir / "manifest.json",
+             json{{"frames", {{{"id", id}, {"left", "left/" + id + ".png"}, {"right", "right/" + id + ".png"}}}}}.dump());
+  RunResult m = run_tool("noctua-disparity", {"--manifest", dir / "manifest.json", "--out", dir / "out"});
+  EXPECT_EQ(m.exit_code, 2) << m.describe();
+  expect_one_line_naming(m, {dir / "manifest.json", id, ".noctua-tmp-"});
+  RunResult g = run_tool("noctua-disparity", {"--left", dir / "left/.*.png", "--right", dir / "right/.*.png", "--out",
+                                              dir / "out"});
+  EXPECT_EQ(g.exit_code, 2) << g.describe();
+  expect_one_line_naming(g, {id, ".noctua-tmp-"});
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
 }  // namespace
 }  // namespace noctua::cli_test
