@@ -75,12 +75,10 @@ TEST(cli_test_resume, KilledBatchResumesToTheUninterruptedResult) {
   EXPECT_EQ(s["skipped"].get<int>() + s["done"].get<int>(), n) << s.dump(2);
   EXPECT_EQ(s["failed"], json::array());
 
-  // Temp files: the resumed run leaves none of its own; the killed run's strays
-  // (and the planted one) are ignored, which atomic_file.hpp documents.
-  for (const auto& t : temp_files(out)) {
-    bool from_killed = contains(t, ".noctua-tmp-" + std::to_string(pid) + "-") || t == planted;
-    EXPECT_TRUE(from_killed) << t << ": temp file left by the resumed run";
-  }
+  // Temp files: the resumed run leaves none of its own and removes the killed run's
+  // (a dead pid of this host); the planted one, of no writer it can identify, is
+  // kept and ignored (atomic_file.hpp).
+  EXPECT_EQ(temp_files(out), std::vector<std::string>{planted});
   std::cout << "[ note     ] frames complete at the kill: " << done_before << "/" << n
             << ", temp files after the kill: " << strays.size() << ", after the resume: " << temp_files(out).size()
             << " (killed pid " << pid << ")\n";

@@ -214,7 +214,8 @@ TEST(SequenceWriter, ResumeDropsWhatACrashBrokeAndContinuesNumbering) {
   { std::ofstream(dir + "/frames.jsonl", std::ios::app) << R"({"id": "000005", "t": 0.)"; }
   const std::string cut = dir + "/raw/left/000003.png";
   fs::resize_file(cut, fs::file_size(cut) / 2);
-  const std::string stray = dir + "/raw/left/.noctua-tmp-999999999-0-000005.png";
+  const std::string stray =
+      dir + "/raw/left/" + io::kTempPrefix + io::temp_writer_id() + "-999999999-0-000005.png";  // this host's
   { std::ofstream(stray) << "partial"; }
   for (const char* role : {"left", "right"})
     for (const char* ext : {".png", ".png.json"})
