@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "detect/disparity_validity.hpp"
 
 namespace noctua::detect {
 
@@ -46,6 +47,8 @@ std::vector<std::string> AvoidanceOptions::violations(const std::string& p) cons
   if (!(rate > 0 && rate <= 1)) v.push_back(violation(p + "rate", rate, "must be in (0, 1]"));
   if (!(missing_weight >= 0 && missing_weight <= 1))
     v.push_back(violation(p + "missing_weight", missing_weight, "must be in [0, 1]"));
+  if (!(min_valid_fraction > 0 && min_valid_fraction <= 1))
+    v.push_back(violation(p + "min_valid_fraction", min_valid_fraction, "must be in (0, 1]"));
   return v;
 }
 
@@ -100,7 +103,7 @@ AvoidanceResult decide_avoidance(const cv::Mat& disp, const stereo::StereoGeomet
       const float* row = disp.ptr<float>(y);
       for (int x = rect.x; x < rect.x + rect.width; ++x) {
         const float d = row[x];
-        if (!std::isfinite(d)) continue;
+        if (!valid_disparity(d, disp.cols)) continue;
         ++w.valid;
         sum += d;
         if (d > o.threshold_px) ++w.near;
@@ -111,33 +114,35 @@ AvoidanceResult decide_avoidance(const cv::Mat& disp, const stereo::StereoGeomet
     if (w.valid) w.mean = sum / double(w.valid);
     w.near_rate = double(w.near) / double(w.pixels);
     w.blocked_score = (double(w.near) + o.missing_weight * double(w.missing)) / double(w.pixels);
-    w.blocked = reaches(multi ? w.blocked_score : w.near_rate, o.rate);
+    // valid > 0 as well: the tolerance must not let an empty window through.
+    w.blind = !(w.valid > 0 && reaches(double(w.valid) / double(w.pixels), o.min_valid_fraction));
+    w.blocked = w.blind || reaches(multi ? w.blocked_score : w.near_rate, o.rate);
     r.windows.push_back(w);
   }
   const int n = int(r.windows.size()), centre = n / 2;
   auto mean_of = [&](int i) { return *r.windows[size_t(i)].mean; };
-  std::vector<int> with_data;
+  std::vector<int> sighted;  // the only windows that may be chosen
   for (int i = 0; i < n; ++i)
-    if (r.windows[size_t(i)].mean) with_data.push_back(i);
+    if (!r.windows[size_t(i)].blind) sighted.push_back(i);
   int chosen = -1;
   if (o.method == "mean") {
-    chosen = argmin(with_data, centre, mean_of);
+    chosen = argmin(sighted, centre, mean_of);
   } else if (o.method == "threshold") {
     if (!r.windows[size_t(centre)].blocked) {
       chosen = centre;
     } else {
-      // Pooled mean of each side's valid pixels: a side is as far as its pixels say.
+      // Pooled mean of each side's sighted windows: a side is as far as their pixels say.
       auto side_mean = [&](int from, int to) -> std::optional<double> {
         double s = 0;
         size_t v = 0;
         for (int i = from; i < to; ++i)
-          if (const auto& w = r.windows[size_t(i)]; w.mean) s += *w.mean * double(w.valid), v += w.valid;
+          if (const auto& w = r.windows[size_t(i)]; !w.blind) s += *w.mean * double(w.valid), v += w.valid;
         return v ? std::optional<double>(s / double(v)) : std::nullopt;
       };
       const auto lm = side_mean(0, centre), rm = side_mean(centre + 1, n);
       std::vector<int> side;
       const bool go_left = lm && (!rm || *lm <= *rm);
-      for (int i : with_data)
+      for (int i : sighted)
         if (go_left ? i < centre : i > centre) side.push_back(i);
       chosen = argmin(side, centre, mean_of);
     }

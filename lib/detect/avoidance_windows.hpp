@@ -12,25 +12,33 @@
 // near the robot, whose disparity is large in every window.
 //
 // Statistics per window, over the band's pixels (pixels = all of them, valid or
-// not): valid = finite disparity; missing = pixels - valid; near = valid pixels
-// with d > threshold_px (strictly above: d == T is not near); mean = mean valid
-// disparity (undefined without valid pixels); near_rate = near / pixels;
-// blocked_score = (near + missing_weight missing) / pixels.
+// not): valid = valid disparity (disparity_validity.hpp: 0 <= d <= width; NaN,
+// inf, negative and larger values are not); missing = pixels - valid; near =
+// valid pixels with d > threshold_px (strictly above: d == T is not near); mean
+// = mean valid disparity (undefined without valid pixels); near_rate = near /
+// pixels; blocked_score = (near + missing_weight missing) / pixels.
 //
-// Methods (a window without valid disparity is never a steering target: no
-// evidence that it is free):
-//   mean       steer to the window with the smallest mean disparity (farthest).
-//   threshold  the centre is clear when its near_rate < rate (at rate it is not);
-//              then forward, else steer to the side (all windows left of the
-//              centre pooled against all right of it) with the lower mean valid
-//              disparity, to that side's window with the smallest mean.
-//   multi_threshold  each window is blocked when blocked_score >= rate, so a
-//              missing pixel weighs missing_weight (default 30 %) of a near one;
-//              forward when the centre is free, else the free window with the
-//              lowest score; turn_around when every window is blocked.
+// Blind windows (the safety rule, the same for every method): a window is blind
+// when fewer than min_valid_fraction of its pixels (and always when none) hold
+// a valid disparity. Missing disparity is no evidence of free space, so a blind
+// window is blocked in every method and is never a steering target, whatever
+// near_rate or blocked_score say; a blind band (no valid disparity anywhere, or
+// too little in every window) is turn_around in every method.
+//
+// Methods (only sighted windows, i.e. not blind, are free or steering targets):
+//   mean       steer to the sighted window with the smallest mean disparity (farthest).
+//   threshold  the centre is clear when it is sighted and its near_rate < rate
+//              (at rate it is not); then forward, else steer to the side (the
+//              sighted windows left of the centre pooled against those right of
+//              it) with the lower mean valid disparity, to that side's sighted
+//              window with the smallest mean.
+//   multi_threshold  each window is blocked when blind or blocked_score >= rate,
+//              so a missing pixel weighs missing_weight (default 30 %) of a near
+//              one; forward when the centre is free, else the free window with
+//              the lowest score; turn_around when every window is blocked.
 // Ties go to the window nearer the centre, then to the left. When no window
-// qualifies (no valid disparity anywhere; for threshold: on neither side) the
-// decision is turn_around.
+// qualifies (every window blind; for threshold: no sighted window on either
+// side) the decision is turn_around.
 //
 // Rates are ratios of pixel counts; a rate within kRateTolerance of `rate`
 // counts as equal to it, so that the rounding of 0.3 x missing cannot move an
@@ -60,6 +68,7 @@ struct AvoidanceOptions {
   double threshold_px = 20.0;        // T: a valid pixel with d > T is near (disparity px of the image's level)
   double rate = 0.1;                 // r: share of a window's pixels that blocks it
   double missing_weight = 0.3;       // multi_threshold: a missing pixel counts this much of a near one
+  double min_valid_fraction = 0.5;   // share of a window's pixels with valid disparity below which it is blind
 
   template <class V>
   void visit(V& v) {
@@ -73,9 +82,12 @@ struct AvoidanceOptions {
     v("rate", rate, Meta("r: share of a window's pixels (near, or weighted near + missing) that blocks it").range(0, 1));
     v("missing_weight", missing_weight,
       Meta("multi_threshold: weight of a pixel without disparity relative to a near pixel").range(0, 1));
+    v("min_valid_fraction", min_valid_fraction,
+      Meta("A window with valid disparity on fewer of its pixels is blind: blocked, never a steering target")
+          .range(0.01, 1));
   }
   // Every violation "<prefix><key> = <value>: <why>": windows 3 or 5, band_top <
-  // band_bottom, rate > 0, and the numeric ranges above.
+  // band_bottom, rate > 0, min_valid_fraction > 0, and the numeric ranges above.
   std::vector<std::string> violations(const std::string& prefix = "avoid.") const;
 };
 
@@ -94,8 +106,9 @@ struct WindowStats {
   std::optional<double> mean;   // mean valid disparity, px; none without valid pixels
   double near_rate = 0;         // near / pixels
   double blocked_score = 0;     // (near + missing_weight missing) / pixels
-  // multi_threshold: blocked_score >= rate; the other methods: near_rate >= rate
-  // (what threshold tests on the centre; for mean only reported).
+  bool blind = false;           // valid < min_valid_fraction pixels (or none): see above
+  // blind, or else multi_threshold: blocked_score >= rate; the other methods:
+  // near_rate >= rate (what threshold tests on the centre; for mean only reported).
   bool blocked = false;
 };
 
@@ -106,7 +119,8 @@ struct AvoidanceResult {
   std::vector<WindowStats> windows;        // left to right
 };
 
-// `disparity`: CV_32FC1, NaN (or inf) invalid, pixels of its own level.
+// `disparity`: CV_32FC1 in pixels of its own level; invalid values (NaN, inf,
+// negative, wider than the image) count as missing.
 // `geometry`: its camera model (fx, cx for the angle). Throws a usage Error on
 // a wrong type, invalid options or a layout that does not fit (see above).
 AvoidanceResult decide_avoidance(const cv::Mat& disparity, const stereo::StereoGeometry& geometry,

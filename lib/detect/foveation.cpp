@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "detect/disparity_validity.hpp"
 #include "core/parallel.hpp"
 
 namespace noctua::detect {
@@ -188,7 +189,7 @@ void Foveation::foveate(const cv::Mat& image, const cv::Mat& disparity, Foveated
       int nv = 0;
       for (int k = 0; k < cnt; ++k) {
         const float d = dbase[px[k]];
-        if (std::isfinite(d)) dbuf[nv++] = d;
+        if (valid_disparity(d, size_.width)) dbuf[nv++] = d;
       }
       out.valid[size_t(n)] = nv;
       out.disparity[size_t(n)] = nv > 0 && nv >= opt_.min_valid_fraction * cnt ? median_of(dbuf, nv) : NAN;

@@ -26,7 +26,7 @@
 // between inactive nodes are left out.
 //
 // Per frame (foveate): median intensity of the node's pixels and, when at least
-// min_valid_fraction of them have a finite disparity, the median of those
+// min_valid_fraction of them have a valid disparity (disparity_validity.hpp), the median of those
 // (NaN otherwise). Medians of an even count take the lower middle element.
 // The pixel -> node map, each node's pixel list and the per-chunk buffers are
 // built once per geometry (Foveation), so a frame allocates nothing.
@@ -71,7 +71,7 @@ struct FoveatedNodes {
   std::vector<float> intensity;  // median intensity, input units (NaN: inactive node)
   std::vector<double> intensity_sum;  // sum of the pixels' intensities (region means)
   std::vector<float> disparity;  // median valid disparity, px (NaN: none)
-  std::vector<int> valid;        // pixels with a finite disparity
+  std::vector<int> valid;        // pixels with a valid disparity (disparity_validity.hpp)
 };
 
 class Foveation {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "detect/disparity_validity.hpp"
 
 namespace noctua::detect {
 
@@ -156,7 +157,7 @@ std::vector<ObstacleObservation> region_obstacles(const Foveation& fov, const Fo
       s.points.clear();
       for (const cv::Point& p : bpx) {
         const float d = nodes.disparity[size_t(fov.node_map().at<int>(p.y, p.x))];
-        if (std::isfinite(disparity.at<float>(p.y, p.x))) ++ob.boundary_points;
+        if (valid_disparity(disparity.at<float>(p.y, p.x), disparity.cols)) ++ob.boundary_points;
         if (std::isfinite(d) && d + g.doffs > 0) s.points.push_back(back_project(p.x, p.y, d, g));
       }
       const double dc = sum.boundary_disparity;

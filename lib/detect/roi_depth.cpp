@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "detect/disparity_validity.hpp"
 
 namespace noctua::detect {
 
@@ -87,10 +88,14 @@ BoxDepth roi_depth(const cv::Mat& disp, int level, const stereo::StereoGeometry&
   BoxDepth r;
   r.box = box;
   const double s = std::ldexp(1.0, -level);  // level-0 pixels -> this level's pixels
-  // Pixel c is inside when x0 <= (c + 0.5) / s < x1, i.e. c >= x0 s - 0.5 (first) and c < x1 s - 0.5.
+  // Edges clipped to the image in double first: a box of 3e9 or 1e300 px would
+  // overflow any int conversion (the corners are finite, boxes_from_json checks).
+  auto clip = [](double e, int n) { return std::clamp(e, 0.0, double(n)); };
+  const double ex0 = clip(box.x0 * s, disp.cols), ex1 = clip(box.x1 * s, disp.cols);
+  const double ey0 = clip(box.y0 * s, disp.rows), ey1 = clip(box.y1 * s, disp.rows);
+  // Pixel c is inside when e0 <= c + 0.5 < e1, i.e. c >= e0 - 0.5 (first) and c < e1 - 0.5.
   auto first = [](double e) { return int(std::ceil(e - 0.5)); };
-  const int c0 = std::max(0, first(box.x0 * s)), c1 = std::min(disp.cols, first(box.x1 * s));
-  const int r0 = std::max(0, first(box.y0 * s)), r1 = std::min(disp.rows, first(box.y1 * s));
+  const int c0 = first(ex0), c1 = first(ex1), r0 = first(ey0), r1 = first(ey1);
   if (c1 > c0 && r1 > r0) r.pixels_rect = cv::Rect(c0, r0, c1 - c0, r1 - r0);
   r.pixels = size_t(r.pixels_rect.area());
   std::vector<float> valid;
@@ -99,7 +104,7 @@ BoxDepth roi_depth(const cv::Mat& disp, int level, const stereo::StereoGeometry&
   for (int y = r.pixels_rect.y; y < r.pixels_rect.y + r.pixels_rect.height; ++y) {
     const float* row = disp.ptr<float>(y);
     for (int x = r.pixels_rect.x; x < r.pixels_rect.x + r.pixels_rect.width; ++x)
-      if (std::isfinite(row[x]) && row[x] + g.doffs > 0) valid.push_back(row[x]), sum += row[x];
+      if (valid_disparity(row[x], disp.cols) && row[x] + g.doffs > 0) valid.push_back(row[x]), sum += row[x];
   }
   r.valid = valid.size();
   if (r.valid) {
@@ -108,10 +113,10 @@ BoxDepth roi_depth(const cv::Mat& disp, int level, const stereo::StereoGeometry&
     auto depth = [&](double d) { return g.fx * g.baseline_m / (d + g.doffs); };
     r.median_depth_m = depth(*r.median_disparity);
     r.mean_depth_m = depth(*r.mean_disparity);
-    // The box's edges as rays through its left and right pixel edges, at the median depth.
+    // The clipped box's edges as rays through its left and right pixel edges, at the median depth.
     const double z = *r.median_depth_m;
-    r.lateral_min_m = (box.x0 * s - 0.5 - g.cx) * z / g.fx;
-    r.lateral_max_m = (box.x1 * s - 0.5 - g.cx) * z / g.fx;
+    r.lateral_min_m = (ex0 - 0.5 - g.cx) * z / g.fx;
+    r.lateral_max_m = (ex1 - 0.5 - g.cx) * z / g.fx;
   }
   if (o.path == "centre_window") {
     r.in_path = r.pixels > 0 && c0 < centre_window.x + centre_window.width && c1 > centre_window.x;

@@ -13,8 +13,10 @@
 // A frame missing from "frames" has no boxes.
 //
 // Pixels of a box: those of the disparity (level L) whose centre (c + 0.5,
-// r + 0.5) 2^L lies in [x0, x1) x [y0, y1); boxes are clipped to the image.
-// Valid: finite d with d + doffs > 0.
+// r + 0.5) 2^L lies in [x0, x1) x [y0, y1). Boxes are clipped to the image (in
+// double, before any integer conversion: a box of [0, 0, 3e9, 3e9] or +-1e300
+// covers the whole image or nothing, as its clipped extent says). Valid: as
+// disparity_validity.hpp (0 <= d <= width) with d + doffs > 0.
 //
 // In the path:
 //   corridor        the box's lateral extent at its median depth, X = (x - cx) Z / fx
@@ -65,7 +67,7 @@ struct BoxDepth {
   size_t pixels = 0, valid = 0;
   std::optional<double> median_disparity, mean_disparity;  // px
   std::optional<double> median_depth_m, mean_depth_m;      // Z of the median / mean disparity
-  std::optional<double> lateral_min_m, lateral_max_m;      // X of the box's edges at the median depth
+  std::optional<double> lateral_min_m, lateral_max_m;      // X of the clipped box's edges at the median depth
   std::optional<bool> in_path;                             // none when unknown
 };
 

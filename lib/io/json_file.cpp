@@ -14,7 +14,8 @@ nlohmann::json read_json_file(const std::string& path) {
   }
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number such as 1e999 (no double holds it).
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at ...".
     std::string m = e.what();
     auto pos = m.find("] ");

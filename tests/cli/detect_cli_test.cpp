@@ -3,13 +3,17 @@
 // camera model in the disparity's sidecar) -> every method steers to the free
 // side; detector boxes get their depth and path flag; bad input is a one-line
 // error naming file, key and value (exit 2); --resume / --overwrite behave as
-// in the other tools.
+// in the other tools. Safety: a blind (all-invalid) disparity is turn_around for
+// every method, a window with too little disparity is never free, negative and
+// huge disparities are invalid, absurd boxes are clipped, and a box file with a
+// number no double holds is a one-line error naming it.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
 #include "cli_helpers.hpp"
+#include "core/sha256.hpp"
 #include "io/disparity_codec.hpp"
 #include "io/image_io.hpp"
 
@@ -200,6 +204,117 @@ TEST_F(cli_test_detect, BadInputIsAOneLineErrorNamingFileKeyAndValue) {
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {dir / "narrow/n.exr", "avoid.windows = 5", "less than 1 px"});
   EXPECT_FALSE(exists(dir / "o4/n.json"));
+}
+
+// The scene of the decision tests: a far wall (1 px) everywhere, with `value` in
+// columns [x0, x1) of every row.
+cv::Mat wall_with(int x0, int x1, float value) {
+  cv::Mat d(kH, kW, CV_32FC1, cv::Scalar(1.f));
+  d.colRange(x0, x1).setTo(value);
+  return d;
+}
+
+TEST_F(cli_test_detect, BlindMeansTurnAroundForEveryMethod) {
+  write_disparity(dir / "blind/nan.exr", cv::Mat(kH, kW, CV_32FC1, cv::Scalar(std::numeric_limits<float>::quiet_NaN())));
+  write_disparity(dir / "blind/inf.exr", cv::Mat(kH, kW, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity())));
+  // "" is the default method (threshold); multi_threshold with rate 0.31 is where
+  // missing pixels alone (weight 0.3) would block nothing.
+  const std::vector<std::vector<std::string>> methods{
+      {}, {"--avoid.method", "threshold"}, {"--avoid.method", "mean"}, {"--avoid.method", "multi_threshold"},
+      {"--avoid.method", "multi_threshold", "--avoid.rate", "0.31"}, {"--avoid.method", "threshold", "--avoid.rate", "1"}};
+  int k = 0;
+  for (const auto& m : methods) {
+    const std::string out = dir / ("out" + std::to_string(k++));
+    std::vector<std::string> a{"--input", dir / "blind", "--out", out, "--set", "obstacles=false"};
+    a.insert(a.end(), m.begin(), m.end());
+    const RunResult r = run_tool("noctua-detect", a);
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    for (const char* id : {"nan", "inf"}) {
+      const json av = read_json(out + "/" + id + ".json")["avoidance"];
+      EXPECT_EQ(av["decision"], "turn_around") << id << " " << (m.empty() ? "default" : m[1]);
+      EXPECT_EQ(av["window"], -1);
+      EXPECT_TRUE(av["steer_angle_deg"].is_null());
+      for (const auto& w : av["windows"]) EXPECT_TRUE(w["blind"].get<bool>() && w["blocked"].get<bool>());
+    }
+  }
+}
+
+TEST_F(cli_test_detect, AWindowWithTooLittleDisparityIsNeverFree) {
+  // The centre window (columns 53-106) sees the far wall on 40 % of its columns only:
+  // nothing there is near, but it is blind, so no method goes forward into it.
+  write_disparity(dir / "part/f.exr", wall_with(53, 85, std::numeric_limits<float>::quiet_NaN()));
+  for (const char* method : {"threshold", "mean", "multi_threshold"}) {
+    const std::string out = dir / (std::string("o_") + method);
+    const RunResult r = run_tool("noctua-detect", {"--input", dir / "part", "--out", out, "--avoid.method", method,
+                                                   "--avoid.rate", "1", "--set", "obstacles=false"});
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    const json av = read_json(out + "/f.json")["avoidance"];
+    EXPECT_TRUE(av["windows"][1]["blind"].get<bool>()) << method;
+    EXPECT_EQ(av["decision"], "left") << method;  // both sides seen and equal: the tie goes left
+  }
+  // With half of the columns seen the centre is sighted, and free.
+  write_disparity(dir / "half/f.exr", wall_with(53, 80, std::numeric_limits<float>::quiet_NaN()));
+  const RunResult r = run_tool("noctua-detect", {"--input", dir / "half", "--out", dir / "oh", "--set", "obstacles=false"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  EXPECT_EQ(read_json(dir / "oh/f.json")["avoidance"]["decision"], "forward");
+}
+
+TEST_F(cli_test_detect, NegativeAndHugeDisparitiesAreInvalid) {
+  // Centre -5 px (read as valid, it is "farther than the wall": forward), right 1e30
+  // (read as valid, the nearest obstacle ever), one column of inf: all invalid.
+  cv::Mat d = wall_with(53, 107, -5.f);
+  d.colRange(107, kW).setTo(1e30f);
+  d.col(0).setTo(std::numeric_limits<float>::infinity());
+  d.col(1).setTo(float(kW + 1));  // wider than the image
+  write_disparity(dir / "bad/f.exr", d);
+  write_file(dir / "boxes.json", R"({"frames": {"f": [{"box": [110, 0, 160, 120]}, {"box": [60, 0, 100, 120]}]}})");
+  const RunResult r = run_tool("noctua-detect", {"--input", dir / "bad", "--out", dir / "o", "--boxes", dir / "boxes.json",
+                                                 "--set", "obstacles=false"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  const json j = read_json(dir / "o/f.json");
+  const json& w = j["avoidance"]["windows"];
+  EXPECT_EQ(w[0]["valid"], 51 * kH);  // 53 columns but the inf and the too wide one
+  EXPECT_EQ(w[1]["valid"], 0);
+  EXPECT_EQ(w[2]["valid"], 0);
+  EXPECT_EQ(w[2]["near"], 0);
+  EXPECT_TRUE(w[1]["mean_disparity"].is_null());
+  EXPECT_EQ(j["avoidance"]["decision"], "left");
+  for (const auto& b : j["boxes"]) {
+    EXPECT_GT(b["pixels"].get<int>(), 0);
+    EXPECT_EQ(b["valid"], 0);
+    EXPECT_TRUE(b["median_depth_m"].is_null());
+  }
+}
+
+TEST_F(cli_test_detect, HugeBoxesAreClippedToTheImage) {
+  write_file(dir / "boxes.json", R"({"frames": {"obst_left": [{"box": [0, 0, 3e9, 3e9]},
+      {"box": [-1e300, -1e300, 1e300, 1e300]}, {"box": [1e300, 0, 1.5e300, 10]}]}})");
+  std::vector<std::string> a = args(dir / "det", "threshold");
+  a.insert(a.end(), {"--boxes", dir / "boxes.json"});
+  const RunResult r = run_tool("noctua-detect", a);
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  const json boxes = read_json(dir / "det/obst_left.json")["boxes"];
+  ASSERT_EQ(boxes.size(), 3u);
+  for (int k : {0, 1}) {
+    EXPECT_EQ(boxes[k]["pixels"], kW * kH) << k;
+    EXPECT_EQ(boxes[k]["valid"], kW * kH) << k;
+    EXPECT_TRUE(boxes[k]["in_path"].get<bool>()) << k;
+    EXPECT_LT(std::abs(boxes[k]["lateral_min_m"].get<double>()), 100) << k;  // the image's edge, not 1e300's
+  }
+  EXPECT_EQ(boxes[2]["pixels"], 0);  // entirely right of the image
+}
+
+TEST_F(cli_test_detect, ANumberNoDoubleHoldsInABoxFileIsAUsageError) {
+  write_file(dir / "huge.json", R"({"frames": {"obst_left": [{"box": [0, 0, 1e999, 10]}]}})");
+  const std::string before = sha256_file(dir / "huge.json"), disp = sha256_file(input + "/obst_left.exr");
+  std::vector<std::string> a = args(dir / "o", "threshold");
+  a.insert(a.end(), {"--boxes", dir / "huge.json"});
+  const RunResult r = run_tool("noctua-detect", a);
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {dir / "huge.json", "invalid JSON"});
+  EXPECT_FALSE(exists(dir / "o/obst_left.json"));
+  EXPECT_EQ(sha256_file(dir / "huge.json"), before);
+  EXPECT_EQ(sha256_file(input + "/obst_left.exr"), disp);
 }
 
 TEST_F(cli_test_detect, ResumeAndOverwriteLikeTheOtherTools) {

@@ -15,7 +15,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cfloat>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -26,6 +25,7 @@
 #include "app/tool.hpp"
 #include "core/parallel.hpp"
 #include "detect/avoidance_windows.hpp"
+#include "detect/disparity_validity.hpp"
 #include "detect/obstacle_overlay.hpp"
 #include "detect/obstacle_tracker.hpp"
 #include "detect/roi_depth.hpp"
@@ -314,7 +314,7 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
                        {"y1", w.rect.y + w.rect.height}, {"centre_u", w.centre_u}, {"pixels", w.pixels},
                        {"valid", w.valid}, {"missing", w.missing}, {"near", w.near},
                        {"mean_disparity", opt_json(w.mean)}, {"near_rate", w.near_rate},
-                       {"blocked_score", w.blocked_score}, {"blocked", w.blocked}});
+                       {"blocked_score", w.blocked_score}, {"blind", w.blind}, {"blocked", w.blocked}});
   }
   json box_list = json::array();
   for (const auto& b : boxes)
@@ -339,10 +339,13 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
                   CV_8U);  // 16-bit thermal images too
     cv::cvtColor(grey8, rgb, cv::COLOR_GRAY2RGB);
   } else {
+    // Invalid values (1e30, negative) shown as invalid, not as the nearest colour.
+    const cv::Mat valid = detect::valid_disparity_mask(disp);
+    cv::Mat shown(disp.size(), CV_32FC1, cv::Scalar(NAN));
+    disp.copyTo(shown, valid);
     double lo = 0, hi = 0;
-    const cv::Mat finite = (disp == disp) & (cv::abs(disp) <= FLT_MAX);  // NaN != NaN; inf is invalid too
-    cv::minMaxLoc(disp, &lo, &hi, nullptr, nullptr, finite);
-    rgb = viz::colorize_with_legend(disp, 0, hi > 0 ? hi : 1, "px");
+    cv::minMaxLoc(disp, &lo, &hi, nullptr, nullptr, valid);
+    rgb = viz::colorize_with_legend(shown, 0, hi > 0 ? hi : 1, "px");
   }
   if (job.obstacles) {
     const FrameObstacles& r = job.found[i];

@@ -170,14 +170,73 @@ TEST(AvoidanceWindows, MultiThresholdPicksTheFreestWindowOrTurnsAround) {
   // Every window missing: 0.3 >= r = 0.1 blocks all as well.
   d.setTo(kNaN);
   EXPECT_EQ(decide_avoidance(d, kCam, opts("multi_threshold"), "").decision, Decision::turn_around);
-  // ... but with r = 0.31 missing pixels alone block nothing.
-  EXPECT_EQ(decide_avoidance(d, kCam, opts("multi_threshold", 20, 0.31), "").decision, Decision::forward);
+  // ... and with r = 0.31, where missing pixels alone would block nothing, every window is blind.
+  EXPECT_EQ(decide_avoidance(d, kCam, opts("multi_threshold", 20, 0.31), "").decision, Decision::turn_around);
   // The right window free: steer right.
   d.setTo(30.f);
   d(rects[2]).setTo(3.f);
   r = decide_avoidance(d, kCam, opts("multi_threshold"), "");
   EXPECT_EQ(r.decision, Decision::right);
   EXPECT_FALSE(r.windows[2].blocked);
+}
+
+TEST(AvoidanceWindows, BlindMeansTurnAroundForEveryMethod) {
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const char* method : {"mean", "threshold", "multi_threshold"})
+    for (double rate : {0.1, 0.31, 1.0})
+      for (float blind : {kNaN, inf, -inf}) {
+        cv::Mat d(10, 100, CV_32F, cv::Scalar(blind));
+        const auto r = decide_avoidance(d, kCam, opts(method, 20, rate), "");
+        EXPECT_EQ(r.decision, Decision::turn_around) << method << " rate " << rate << " value " << blind;
+        EXPECT_FALSE(r.steer_angle_rad.has_value());
+        for (const auto& w : r.windows) EXPECT_TRUE(w.blind && w.blocked) << method;
+      }
+}
+
+TEST(AvoidanceWindows, AWindowWithTooLittleDisparityIsNeverFree) {
+  // Every window far (2 px) but the centre sees only 49 % of its 340 pixels: below
+  // min_valid_fraction 0.5 it is blind, so no method goes forward into it.
+  cv::Mat d(10, 100, CV_32F, cv::Scalar(2.f));
+  const auto rects = window_layout(d.size(), AvoidanceOptions{}, "");
+  fill_first(d, rects[1], 340 - 166, kNaN);  // 166 of 340 valid: 48.8 %
+  d(rects[0]).setTo(3.f);                    // left nearer than right: steer right
+  fill_first(d, rects[0], 10, kNaN);         // (and a higher multi_threshold score)
+  for (const char* method : {"mean", "threshold", "multi_threshold"}) {
+    AvoidanceOptions o = opts(method, 20, 1.0);  // rate 1: nothing but blindness blocks
+    auto r = decide_avoidance(d, kCam, o, "");
+    EXPECT_TRUE(r.windows[1].blind) << method;
+    EXPECT_EQ(r.decision, Decision::right) << method;
+    // At exactly the share (170 of 340) the centre is sighted again.
+    cv::Mat e = d.clone();
+    e(rects[1]).setTo(2.f);
+    fill_first(e, rects[1], 170, kNaN);
+    r = decide_avoidance(e, kCam, o, "");
+    EXPECT_FALSE(r.windows[1].blind) << method;
+    EXPECT_EQ(r.decision, Decision::forward) << method;
+    // One sighted pixel per window is blind whatever min_valid_fraction allows (0.01 of 330 > 1).
+    cv::Mat one(10, 100, CV_32F, cv::Scalar(kNaN));
+    for (const auto& w : rects) one.at<float>(w.y, w.x) = 2.f;
+    o.min_valid_fraction = 0.01;
+    EXPECT_EQ(decide_avoidance(one, kCam, o, "").decision, Decision::turn_around) << method;
+  }
+  AvoidanceOptions bad;
+  bad.min_valid_fraction = 0;
+  EXPECT_CONTAINS(test::error_message([&] { window_layout({100, 10}, bad, "d.exr"); }, ExitCode::kUsage),
+                  "avoid.min_valid_fraction = 0");
+}
+
+TEST(AvoidanceWindows, NegativeAndHugeDisparitiesAreMissingNotNear) {
+  // A centre full of 1e30 would be "near" if trusted, -5 "far": both are missing.
+  cv::Mat d(10, 100, CV_32F, cv::Scalar(5.f));
+  const auto rects = window_layout(d.size(), AvoidanceOptions{}, "");
+  d(rects[1]).setTo(1e30f);
+  fill_first(d, rects[1], 170, -5.f);
+  d.at<float>(rects[1].y + 9, rects[1].x + 33) = 101.f;  // wider than the 100 px image
+  const auto r = decide_avoidance(d, kCam, opts("threshold"), "");
+  EXPECT_EQ(r.windows[1].valid, 0u);
+  EXPECT_EQ(r.windows[1].near, 0u);
+  EXPECT_TRUE(r.windows[1].blind);
+  EXPECT_EQ(r.decision, Decision::left);  // both sides 5 px: the tie goes left
 }
 
 TEST(AvoidanceWindows, SteeringAngleFromTheChosenColumn) {

@@ -49,7 +49,7 @@ TEST(RoiDepth, MedianAndMeanDifferOnAStep) {
   EXPECT_DOUBLE_EQ(*r.median_depth_m, 4.0);
   EXPECT_DOUBLE_EQ(*r.mean_depth_m, 3.2);
   // An even count takes the mean of the two middle values.
-  cv::Mat e(1, 4, CV_32F);
+  cv::Mat e(1, 80, CV_32F, cv::Scalar(1.f));  // 80 px wide: 64 px is a valid disparity
   e.at<float>(0, 0) = 8, e.at<float>(0, 1) = 16, e.at<float>(0, 2) = 32, e.at<float>(0, 3) = 64;
   EXPECT_DOUBLE_EQ(*roi_depth(e, 0, kCam, box(0, 0, 4, 1), RoiDepthOptions{}, {}).median_disparity, 24.0);
 }
@@ -83,6 +83,36 @@ TEST(RoiDepth, CorridorAndCentreWindowPaths) {
   const cv::Rect centre(27, 0, 26, 60);
   EXPECT_TRUE(*roi_depth(d, 0, kCam, box(48, 20, 60, 40), o, centre).in_path);
   EXPECT_FALSE(*roi_depth(d, 0, kCam, box(60, 20, 70, 40), o, centre).in_path);
+}
+
+TEST(RoiDepth, HugeBoxesAreClippedNotOverflowed) {
+  // Corners beyond any int: clipped in double, so the box is the whole image (or nothing).
+  cv::Mat d(60, 80, CV_32F, cv::Scalar(16.f));
+  for (const DetectorBox& b : {box(0, 0, 3e9, 3e9), box(-1e300, -1e300, 1e300, 1e300)}) {
+    const auto r = roi_depth(d, 0, kCam, b, RoiDepthOptions{}, {});
+    EXPECT_EQ(r.pixels_rect, cv::Rect(0, 0, 80, 60)) << b.x1;
+    EXPECT_EQ(r.valid, 4800u);
+    EXPECT_DOUBLE_EQ(*r.median_depth_m, 4.0);
+    EXPECT_DOUBLE_EQ(*r.lateral_min_m, (-0.5 - 39.5) * 4 / 80);  // the image's edge, not 1e300's
+    EXPECT_TRUE(*r.in_path);
+  }
+  for (const DetectorBox& b : {box(1e300, 0, 2e300, 10), box(-2e300, 0, -1e300, 10), box(0, 3e9, 10, 4e9)}) {
+    const auto r = roi_depth(d, 0, kCam, b, RoiDepthOptions{}, {});
+    EXPECT_EQ(r.pixels, 0u);
+    EXPECT_FALSE(r.in_path.has_value());
+  }
+}
+
+TEST(RoiDepth, NegativeAndHugeDisparitiesAreInvalid) {
+  cv::Mat d(60, 80, CV_32F, cv::Scalar(16.f));
+  const float inf = std::numeric_limits<float>::infinity();
+  d(cv::Rect(0, 0, 80, 10)).setTo(1e30f), d(cv::Rect(0, 10, 80, 10)).setTo(-5.f);
+  d(cv::Rect(0, 20, 80, 10)).setTo(inf), d(cv::Rect(0, 30, 80, 10)).setTo(81.f);  // wider than the image
+  d.at<float>(45, 0) = 80.f;  // the widest valid value
+  const auto r = roi_depth(d, 0, kCam, box(0, 0, 80, 60), RoiDepthOptions{}, {});
+  EXPECT_EQ(r.valid, 1600u);
+  EXPECT_DOUBLE_EQ(*r.median_disparity, 16.0);
+  EXPECT_GT(*r.mean_disparity, 16.0);
 }
 
 TEST(RoiDepth, BoxFileFormatAndErrors) {
