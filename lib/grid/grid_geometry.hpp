@@ -30,4 +30,8 @@ struct GridGeometry {
   }
 };
 
+// "<n> bytes (<m> MiB)" for the memory-budget errors of the maps
+// (occupancy.max_memory_mb, terrain.max_memory_mb); n is rounded up.
+std::string bytes_text(double bytes);
+
 }  // namespace noctua::grid

@@ -54,8 +54,12 @@ std::vector<std::string> OccupancyOptions::violations(const std::string& p) cons
     if (n > 4096) v.push_back(violation(key, hi[a], "box side is more than 4096 voxels of resolution_m"));
   }
   if (voxels > double(1u << 31)) v.push_back(violation(p + "resolution_m", resolution_m, "box is more than 2^31 voxels"));
+  if (const double need = occupancy_bytes(*this, 1); v.empty() && need > double(max_memory_mb) * (1 << 20))
+    v.push_back(violation(p + "max_memory_mb", max_memory_mb, "the voxel box needs " + bytes_text(need) + " with 1 inserting thread (4 B per voxel + 1 B per voxel and thread)"));
   if (!(free_thresh < occupied_thresh))
     v.push_back(violation(p + "free_thresh", free_thresh, "must be less than occupied_thresh"));
+  if (!(free_thresh < 0.5))
+    v.push_back(violation(p + "free_thresh", free_thresh, "must be less than 0.5 (p = 0.5 is no evidence of free space)"));
   for (auto& s : model.violations(p)) v.push_back(std::move(s));
   return v;
 }
@@ -68,6 +72,13 @@ struct OccupancyMap::Ray {
   double free_end = kInf;  // voxels ending before this are free
   double min_clear = 0;
 };
+
+double occupancy_bytes(const OccupancyOptions& o, int threads) {
+  // As GridGeometry::from_extent counts, in double.
+  auto n = [&](double lo, double hi) { return std::ceil((hi - lo) / o.resolution_m * (1 - 1e-9)); };
+  const double columns = n(o.x_min, o.x_max) * n(o.y_min, o.y_max), voxels = columns * n(o.z_min, o.z_max);
+  return voxels * (4 + double(threads) * (1 + 1.0 / 64)) + columns * 5;
+}
 
 OccupancyMap::OccupancyMap(const OccupancyOptions& options)
     : opt_(options), codec_(options.model) {

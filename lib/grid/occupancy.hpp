@@ -49,7 +49,8 @@ struct OccupancyOptions {
   double ray_spacing_voxels = 1.0;  // free-space bundling: max bundle ray spacing (0 = every ray whole)
   SensorModel model;
   double occupied_thresh = 0.65;  // exports: occupied when p > this (map_server's default)
-  double free_thresh = 0.196;     // exports: free when p < this (map_server's default)
+  double free_thresh = 0.196;     // exports: free when p < this (map_server's default); < 0.5
+  int max_memory_mb = 4096;       // budget of the map's buffers (occupancy_bytes), MiB
 
   template <class V>
   void visit(V& v) {
@@ -75,12 +76,23 @@ struct OccupancyOptions {
     v("clamp_max", model.clamp_max, Meta("Upper bound of a voxel's probability").range(0, 1));
     v("hit_sigmas", model.hit_sigmas, Meta("Half-width of the hit region in range standard deviations").range(0, 10));
     v("occupied_thresh", occupied_thresh, Meta("Exports: occupied when p > this").range(0, 1));
-    v("free_thresh", free_thresh, Meta("Exports: free when p < this").range(0, 1));
+    v("free_thresh", free_thresh,
+      Meta("Exports: free when p < this; below 0.5 (a voxel at the prior is no evidence of free space)").range(0, 0.5));
+    v("max_memory_mb", max_memory_mb,
+      Meta("Memory budget of the voxel box: 4 B per voxel plus 1 B per voxel and inserting thread").in("MiB")
+          .range(1, 1 << 24));
   }
   // Every violation "occupancy.<key> = <value>: <why>" (box sides positive and at
-  // most 4096 voxels, at most 2^31 voxels, free_thresh < occupied_thresh, model).
+  // most 4096 voxels, at most 2^31 voxels, free_thresh < occupied_thresh and <
+  // 0.5, model, and occupancy_bytes(*this, 1) within max_memory_mb).
   std::vector<std::string> violations(const std::string& prefix = "occupancy.") const;
 };
+
+// Bytes an OccupancyMap of `o`'s box holds when `threads` threads insert (each
+// has its own marks): per voxel 4 (log-odds) + threads x (1 + 1/64) (marks and
+// block flags), per column 5 (the projection and the costmap). Computed in
+// double from the box, so absurd boxes give a number, not an overflow.
+double occupancy_bytes(const OccupancyOptions& o, int threads);
 
 struct FrameStats {
   size_t rays = 0, hits = 0, far = 0, cleared_invalid = 0;  // per kind of pixel above

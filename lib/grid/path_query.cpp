@@ -114,13 +114,13 @@ const char* class_name(TerrainClass c) {
   return "invalid";
 }
 
-PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::Mat& classes, const Path& path,
-                           const std::string& source) {
+PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::Mat& neg, const cv::Mat& classes,
+                           const Path& path, const std::string& source) {
   const cv::Size size(w.cols, w.rows);
   if (!(w.resolution > 0) || w.cols <= 0 || w.rows <= 0 || step.type() != CV_32FC1 || step.size() != size ||
-      classes.type() != CV_8UC1 || classes.size() != size)
+      neg.type() != CV_32FC1 || neg.size() != size || classes.type() != CV_8UC1 || classes.size() != size)
     throw_usage(kPathQueryStage, source, "map", std::to_string(w.cols) + "x" + std::to_string(w.rows),
-                "step_height (32F) and classes (8U) must be the window's size");
+                "step_height, negative_step (32F) and classes (8U) must be the window's size");
   if (path.points.empty()) throw_usage(kPathQueryStage, source, "points", "[]", "empty path");
   if (!(std::isfinite(path.footprint_m) && path.footprint_m >= 0))
     throw_usage(kPathQueryStage, source, "footprint_m", num(path.footprint_m), "must be finite and >= 0");
@@ -168,7 +168,7 @@ PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::M
   for (size_t i = 0; i < out.cells.size(); ++i) {
     const PathCell& c = out.cells[i];
     TerrainClass k = TerrainClass::unknown;
-    float h = std::numeric_limits<float>::quiet_NaN();
+    float h = std::numeric_limits<float>::quiet_NaN(), down = h;
     if (w.contains(c.row, c.col)) {
       const uint8_t code = classes.at<uint8_t>(c.row, c.col);
       if (code > uint8_t(TerrainClass::sparse_vegetation))
@@ -176,6 +176,8 @@ PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::M
                     "not a TerrainClass code (0-4) at row " + std::to_string(c.row) + ", col " + std::to_string(c.col));
       k = TerrainClass(code);
       h = step.at<float>(c.row, c.col);
+      down = neg.at<float>(c.row, c.col);
+      if (down > 0) k = TerrainClass::negative_obstacle;  // a drop beats the map's positive class
     } else {
       ++out.outside_cells;
     }
@@ -183,7 +185,11 @@ PathQueryResult query_path(const CellWindow& w, const cv::Mat& step, const cv::M
     if (class_severity(k) > worst) worst = class_severity(k), out.worst_class = k, out.worst_cell = int(i);
     if (h > out.max_step_height || (std::isnan(out.max_step_height) && std::isfinite(h)))
       out.max_step_height = h, out.max_step_cell = int(i);
+    if (down > out.max_step_down || (std::isnan(out.max_step_down) && std::isfinite(down)))
+      out.max_step_down = down, out.max_step_down_cell = int(i);
   }
+  // fmax: NaN only when both are NaN.
+  out.max_step = std::fmax(out.max_step_height, out.max_step_down);
   return out;
 }
 

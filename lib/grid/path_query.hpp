@@ -12,10 +12,20 @@
 // position of their centre along the segment, ties by row then column), each
 // once, at its first visit.
 //
+// Steps, up and down. step_height (the map's layer) is the largest height
+// difference of an observed cell to an observed neighbour; across a ditch it is
+// only the lips' (a 0.45 m ditch gives 1.7 cm), because the camera never sees
+// the bottom. negative_step (the map's layer) is the bound on the drop of a
+// negative obstacle over the cell, from what the camera could not see. The
+// query reports both maxima and the larger of the two, max_step: the number to
+// compare with what a leg can step up or down.
+//
 // Severity of classes, worst first: negative_obstacle > positive_obstacle >
 // unknown > sparse_vegetation > ground (an unknown cell may hide an obstacle;
-// vegetation is passable but worse than bare ground). Footprint cells outside
-// the map are unknown with unknown step height.
+// vegetation is passable but worse than bare ground). A cell whose
+// negative_step is > 0 counts as a negative obstacle whatever classes.png says
+// (the map lets a positive class win; the drop is still there). Footprint cells
+// outside the map are unknown with unknown steps.
 #include <array>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -53,17 +63,21 @@ struct PathQueryResult {
   double length_m = 0;          // of the polyline
   float max_step_height = std::numeric_limits<float>::quiet_NaN();  // NaN: no visited cell has one
   int max_step_cell = -1;       // index into cells of the first maximum, -1 when NaN
+  float max_step_down = std::numeric_limits<float>::quiet_NaN();  // largest negative_step; NaN: no evidence
+  int max_step_down_cell = -1;  // index into cells of the first maximum, -1 when NaN
+  // max(max_step_height, max_step_down), NaN only when both are.
+  float max_step = std::numeric_limits<float>::quiet_NaN();
   TerrainClass worst_class = TerrainClass::ground;
   int worst_cell = -1;          // index into cells of the first cell of the worst class
   std::array<size_t, 5> class_cells{};  // visited cells per TerrainClass code
   size_t outside_cells = 0;     // of which outside the window (counted as unknown)
 };
 
-// Walks `path` over the layers step_height (CV_32F, NaN unknown) and classes
-// (CV_8U TerrainClass), both window.rows x window.cols. Every path point must be
+// Walks `path` over the layers step_height and negative_step (CV_32F, NaN
+// unknown) and classes (CV_8U TerrainClass), all window.rows x window.cols. Every path point must be
 // finite and inside the window (x0 <= x < x0 + cols res, likewise y): otherwise
 // a usage Error "<source>: points[i] = [x, y]: ..." names the first bad point.
-PathQueryResult query_path(const CellWindow& window, const cv::Mat& step_height, const cv::Mat& classes,
-                           const Path& path, const std::string& source);
+PathQueryResult query_path(const CellWindow& window, const cv::Mat& step_height, const cv::Mat& negative_step,
+                           const cv::Mat& classes, const Path& path, const std::string& source);
 
 }  // namespace noctua::grid

@@ -56,13 +56,13 @@ cv::Mat costmap_image(const cv::Mat& p, double occupied_thresh, double free_thre
   for (int j = 0; j < p.rows; ++j) {
     const float* in = p.ptr<float>(j);
     uint8_t* o = out.ptr<uint8_t>(j);
-    for (int i = 0; i < p.cols; ++i) o[i] = in[i] > occupied_thresh ? 0 : in[i] < free_thresh ? 254 : 205;
+    for (int i = 0; i < p.cols; ++i)
+      o[i] = in[i] > occupied_thresh ? kCostmapOccupied : in[i] < free_thresh ? kCostmapFree : kCostmapUnknown;
   }
   return out;
 }
 
-std::string costmap_yaml(const std::string& image_file, const GridGeometry& g, double occupied_thresh,
-                         double free_thresh) {
+std::string costmap_yaml(const std::string& image_file, const GridGeometry& g) {
   std::ostringstream y;
   y << std::setprecision(9);
   y << "image: " << image_file << "\n"
@@ -70,8 +70,8 @@ std::string costmap_yaml(const std::string& image_file, const GridGeometry& g, d
     << "resolution: " << g.resolution << "\n"
     << "origin: [" << g.min_corner[0] << ", " << g.min_corner[1] << ", 0.0]\n"
     << "negate: 0\n"
-    << "occupied_thresh: " << occupied_thresh << "\n"
-    << "free_thresh: " << free_thresh << "\n";
+    << "occupied_thresh: " << kYamlOccupiedThresh << "\n"
+    << "free_thresh: " << kYamlFreeThresh << "\n";
   return y.str();
 }
 

@@ -32,13 +32,31 @@ cv::Mat project_max_probability(const GridGeometry& g, const std::vector<float>&
 
 // map_server's trinary image (map_saver's values): 0 (black) where p >
 // occupied_thresh, 254 (white) where p < free_thresh, 205 (grey) otherwise and
-// where p is NaN. CV_8UC1.
+// where p is NaN. CV_8UC1. Noctua's thresholds (occupancy.*) decide the code of
+// a cell here, and only here.
+inline constexpr int kCostmapOccupied = 0, kCostmapUnknown = 205, kCostmapFree = 254;
 cv::Mat costmap_image(const cv::Mat& probability, double occupied_thresh, double free_thresh);
 
-// The map_server YAML beside the PNG: image, resolution, origin, negate: 0,
-// occupied_thresh, free_thresh (mode trinary).
-std::string costmap_yaml(const std::string& image_file, const GridGeometry& g, double occupied_thresh,
-                         double free_thresh);
+// How map_server (nav_msgs, mode trinary, negate 0) reads a pixel value v with
+// the YAML's thresholds: p = (255 - v) / 255; occupied when p > occupied_thresh,
+// free when p < free_thresh, else unknown.
+enum class MapServerCell { free, unknown, occupied };
+constexpr MapServerCell map_server_reads(int v, double occupied_thresh, double free_thresh) {
+  const double p = (255.0 - v) / 255.0;
+  return p > occupied_thresh ? MapServerCell::occupied : p < free_thresh ? MapServerCell::free : MapServerCell::unknown;
+}
+
+// The YAML's thresholds are fixed to the PNG's three codes (map_server's
+// defaults), never Noctua's probability options: copying those (free_thresh
+// 0.25) made map_server read 205 (p = 0.196) as free, i.e. unknown as free.
+inline constexpr double kYamlOccupiedThresh = 0.65, kYamlFreeThresh = 0.196;
+static_assert(map_server_reads(kCostmapOccupied, kYamlOccupiedThresh, kYamlFreeThresh) == MapServerCell::occupied);
+static_assert(map_server_reads(kCostmapUnknown, kYamlOccupiedThresh, kYamlFreeThresh) == MapServerCell::unknown);
+static_assert(map_server_reads(kCostmapFree, kYamlOccupiedThresh, kYamlFreeThresh) == MapServerCell::free);
+
+// The map_server YAML beside the PNG: image, mode trinary, resolution, origin,
+// negate: 0, occupied_thresh and free_thresh (kYaml*, above).
+std::string costmap_yaml(const std::string& image_file, const GridGeometry& g);
 
 // Centres of the voxels with p > thresh, in index order, and their p.
 void occupied_voxels(const GridGeometry& g, const std::vector<float>& log_odds, double thresh,

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "grid/grid_geometry.hpp"
 #include "grid/terrain_cell_view.hpp"
 
 namespace noctua::grid {
@@ -26,12 +27,19 @@ std::vector<std::string> TerrainOptions::violations(const std::string& p) const 
   if (std::abs(nz - std::round(nz)) > 1e-6 * nz || nz > 4096)
     v.push_back(violation(p + "voxel_height_m", voxel_height_m,
                           "band_below_m + band_above_m must be a whole number (at most 4096) of voxels"));
-  const double bytes = double(pool_tiles) * tile_cells * tile_cells * (std::round(nz) * sizeof(uint32_t) * 6 + 64);
-  if (bytes > 4.0 * (1ull << 30)) v.push_back(violation(p + "pool_tiles", pool_tiles, "the pool would exceed 4 GiB"));
+  if (const double bytes = terrain_pool_bytes(*this); bytes > double(max_memory_mb) * (1 << 20))
+    v.push_back(violation(p + "max_memory_mb", max_memory_mb,
+                          "the tile pool (pool_tiles = " + std::to_string(pool_tiles) + ") needs " + bytes_text(bytes)));
   return v;
 }
 
+double terrain_pool_bytes(const TerrainOptions& o) {
+  const double nz = std::round((o.band_below_m + o.band_above_m) / o.voxel_height_m);
+  return double(o.pool_tiles) * o.tile_cells * o.tile_cells * (nz * 24 + 64);  // sizeof(Voxel) = 24
+}
+
 TerrainMap::TerrainMap(const TerrainOptions& o) : opt_(o) {
+  static_assert(sizeof(Voxel) == 24 && sizeof(Cell) <= 64, "terrain_pool_bytes counts 24 B per voxel, 64 per cell");
   throw_violations("terrain", opt_.violations());
   nz_ = int(std::lround((opt_.band_below_m + opt_.band_above_m) / opt_.voxel_height_m));
   const size_t cells = size_t(opt_.tile_cells) * size_t(opt_.tile_cells);

@@ -92,6 +92,7 @@ struct TerrainOptions {
   int obstacle_radius_cells = 5;    // half-width of the local-minimum window
   double max_slope_deg = 35;        // positive obstacle: steeper than this
   NegativeObstacleOptions negative;
+  int max_memory_mb = 4096;         // budget of the tile pool and the output window (noctua-grid terrain), MiB
 
   template <class V>
   void visit(V& v) {
@@ -132,11 +133,18 @@ struct TerrainOptions {
       Meta("Negative obstacle: the cells before and after a gap this close in height are one level (no step-down shadow)").in("m").range(0, 10));
     v("negative_max_blind_fraction", negative.max_blind_fraction,
       Meta("Negative obstacle: a gap whose cells the image shows without disparity for more than this share is a hole, no evidence (1 = off)").range(0, 1));
+    v("max_memory_mb", max_memory_mb,
+      Meta("Memory budget of the tile pool plus the output window's layers and previews").in("MiB").range(1, 1 << 20));
   }
   // Every violation "<prefix><key> = <value>: <why>" (ranges above, min < max
-  // range, band a whole number of voxels up to 4096, pool at most 4 GiB).
+  // range, band a whole number of voxels up to 4096, terrain_pool_bytes within
+  // max_memory_mb).
   std::vector<std::string> violations(const std::string& prefix = "terrain.") const;
 };
+
+// Bytes of the tile pool TerrainMap allocates up front: per cell of each tile,
+// 24 B per voxel of its column and 64 B for the cell.
+double terrain_pool_bytes(const TerrainOptions& options);
 
 struct TerrainFrameStats {
   size_t points = 0;         // valid pixels within the range limits

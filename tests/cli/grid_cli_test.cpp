@@ -1,12 +1,18 @@
 // noctua-grid as a user runs it: a small noctua-synth road (three barrels) with
 // its ground-truth disparity and poses into `noctua-grid occupancy`; the barrels
 // must be occupied and the road in front free in the costmap; identical maps for
-// 1 and 2 threads; bad input as one line; no silent overwrite.
+// 1 and 2 threads; bad input as one line; no silent overwrite. Safety: for any
+// accepted thresholds map_server reads no unknown cell as free (the YAML's
+// thresholds belong to the PNG's codes), and absurd map extents are a usage
+// error before any frame, in bytes against the documented memory budget.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <sstream>
 
 #include "cli_helpers.hpp"
+#include "core/sha256.hpp"
 #include "io/image_io.hpp"
 #include "io/point_cloud.hpp"
 #include "io/pose_json.hpp"
@@ -70,7 +76,7 @@ TEST(cli_test_grid, BarrelsOccupiedRoadFree) {
   EXPECT_TRUE(contains(yaml, "resolution: 0.1")) << yaml;
   EXPECT_TRUE(contains(yaml, "origin: [-2, -8, 0.0]")) << yaml;
   EXPECT_TRUE(contains(yaml, "negate: 0")) << yaml;
-  EXPECT_TRUE(contains(yaml, "free_thresh: 0.45")) << yaml;
+  EXPECT_TRUE(contains(yaml, "free_thresh: 0.196")) << yaml;  // the PNG's coding, not occupancy.free_thresh
   const json map = read_json(out + "/map.json");
   EXPECT_EQ(map["grid"]["voxels"], json({240, 160, 40}));
   EXPECT_GT(map["stats"]["occupied_voxels"].get<int>(), 0);
@@ -96,6 +102,115 @@ TEST(cli_test_grid, BarrelsOccupiedRoadFree) {
   bool near_barrel = false;
   for (const auto& p : ply.xyz) near_barrel = near_barrel || std::hypot(p.x - 8.0, p.y - 1.2) < 0.45;
   EXPECT_TRUE(near_barrel);
+}
+
+// The YAML's "key: value" lines.
+std::map<std::string, std::string> yaml_fields(const std::string& text) {
+  std::map<std::string, std::string> f;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (auto c = line.find(": "); c != std::string::npos) f[line.substr(0, c)] = line.substr(c + 2);
+  return f;
+}
+
+TEST(cli_test_grid, MapServerNeverReadsUnknownAsFree) {
+  TempDir dir;
+  const Rendered in = render(dir);
+  const std::vector<std::vector<std::string>> settings{
+      {}, {"occupancy.free_thresh=0.25"}, {"occupancy.free_thresh=0.45"},
+      {"occupancy.free_thresh=0.4999", "occupancy.occupied_thresh=0.5001"},
+      {"occupancy.free_thresh=0", "occupancy.occupied_thresh=1"}, {"occupancy.occupied_thresh=0.01", "occupancy.free_thresh=0.001"}};
+  int k = 0;
+  for (const auto& set : settings) {
+    const std::string out = dir / ("g" + std::to_string(k++));
+    auto args = grid_args(in, out);
+    for (const auto& s : set) args.insert(args.end(), {"--set", s});
+    const RunResult r = run_tool("noctua-grid", args);
+    ASSERT_EQ(r.exit_code, 0) << r.describe();
+    // map_server (nav_msgs map_server, trinary): p = (255 - v) / 255 unless negate;
+    // occupied when p > occupied_thresh, free when p < free_thresh, else unknown.
+    const auto y = yaml_fields(read_file(out + "/costmap.yaml"));
+    ASSERT_EQ(y.at("mode"), "trinary");
+    ASSERT_EQ(y.at("negate"), "0");
+    const double occ = std::stod(y.at("occupied_thresh")), fr = std::stod(y.at("free_thresh"));
+    const cv::Mat cost = io::read_image(out + "/costmap.png"), p = io::read_image(out + "/occupancy.exr");
+    ASSERT_EQ(cost.size(), p.size());
+    size_t unknown = 0, unknown_as_free = 0, free = 0, free_without_evidence = 0;
+    for (int j = 0; j < cost.rows; ++j)
+      for (int i = 0; i < cost.cols; ++i) {
+        const double q = (255.0 - cost.at<uint8_t>(j, i)) / 255.0;
+        const bool reads_free = !(q > occ) && q < fr;
+        const float prob = p.at<float>(j, i);
+        if (std::isnan(prob)) ++unknown, unknown_as_free += reads_free;
+        if (reads_free) ++free, free_without_evidence += !(prob < 0.5f);
+      }
+    const std::string what = set.empty() ? "defaults" : set[0];
+    EXPECT_GT(unknown, 1000u) << what;  // behind the camera and beyond its view
+    EXPECT_EQ(unknown_as_free, 0u) << what;
+    EXPECT_EQ(free_without_evidence, 0u) << what;
+    if (k == 3) {
+      EXPECT_GT(free, 100u);  // free_thresh 0.45: the road is free (two frames: p >= 0.31)
+    }
+  }
+  // A threshold that would call a voxel at the prior (p = 0.5) free is refused.
+  auto args = grid_args(in, dir / "bad");
+  args.insert(args.end(), {"--set", "occupancy.free_thresh=0.5", "--set", "occupancy.occupied_thresh=0.9"});
+  const RunResult r = run_tool("noctua-grid", args);
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"occupancy.free_thresh = 0.5", "0.5"});
+}
+
+// The sha256 of every file under `dir`, by name.
+std::map<std::string, std::string> hashes(const std::string& dir) {
+  std::map<std::string, std::string> h;
+  for (const auto& f : list_dir(dir)) h[f] = sha256_file(dir + "/" + f);
+  return h;
+}
+
+TEST(cli_test_grid, AbsurdExtentsAreUsageErrorsBeforeAnyFrame) {
+  TempDir dir;
+  const Rendered in = render(dir);
+  const auto manifest = sha256_file(in.manifest);
+  const auto gt = hashes(in.gt);
+  ASSERT_FALSE(gt.empty());
+  auto fails = [&](std::vector<std::string> args, const std::vector<std::string>& needles) {
+    args.insert(args.end(), {"--log-level", "info"});  // a frame processed would log a line
+    const RunResult r = run_tool("noctua-grid", args);
+    EXPECT_EQ(r.exit_code, 2) << r.describe();
+    expect_one_line_naming(r, needles);
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(exists(dir / "out/map.json"));
+  };
+  // Occupancy: exactly 2^31 voxels passes the voxel count, not the bytes.
+  auto occ = grid_args(in, dir / "out");
+  occ.insert(occ.end(), {"--set", "occupancy.resolution_m=1", "--set", "occupancy.x_min=0", "--set", "occupancy.x_max=2048",
+                         "--set", "occupancy.y_min=0", "--set", "occupancy.y_max=1024", "--set", "occupancy.z_min=0",
+                         "--set", "occupancy.z_max=1024"});
+  fails(occ, {"occupancy.max_memory_mb = 4096", "bytes"});
+  // Within the budget for one thread, not for 64 (each inserting thread has its own marks).
+  occ.insert(occ.end(), {"--set", "occupancy.max_memory_mb=11000", "--threads", "64"});
+  fails(occ, {"occupancy.max_memory_mb = 11000", "bytes", "64 inserting threads"});
+  // Terrain: an explicit window of +-1e6 m, and of +-1e300 m (no int conversion may overflow).
+  for (const char* e : {"1e6", "1e300"}) {
+    const std::string lo = std::string("-") + e;
+    fails({"terrain", "--manifest", in.manifest, "--input", in.gt, "--out", dir / "out", "--set", "vegetation.enable=false",
+           "--set", "window.auto=false", "--set", "window.x_min=" + lo, "--set", std::string("window.x_max=") + e,
+           "--set", "window.y_min=" + lo, "--set", std::string("window.y_max=") + e},
+          {"window.x_max = ", "bytes", "terrain.max_memory_mb = 4096"});
+  }
+  // A tile pool beyond the budget.
+  fails({"terrain", "--manifest", in.manifest, "--input", in.gt, "--out", dir / "out", "--set", "vegetation.enable=false",
+         "--set", "terrain.pool_tiles=100000"},
+        {"terrain.max_memory_mb = 4096", "tile pool", "bytes"});
+  EXPECT_EQ(sha256_file(in.manifest), manifest);
+  EXPECT_EQ(hashes(in.gt), gt);
+  // A sensible explicit window still maps.
+  const RunResult ok = run_tool("noctua-grid", {"terrain", "--manifest", in.manifest, "--input", in.gt, "--out", dir / "t",
+                                                "--set", "vegetation.enable=false", "--set", "window.auto=false",
+                                                "--set", "window.x_min=0", "--set", "window.x_max=20", "--set",
+                                                "window.y_min=-8", "--set", "window.y_max=8"});
+  ASSERT_EQ(ok.exit_code, 0) << ok.describe();
+  EXPECT_EQ(read_json(dir / "t/map.json")["window"]["cols"], 200);
 }
 
 TEST(cli_test_grid, SameMapForOneAndTwoThreadsAndNoSilentOverwrite) {

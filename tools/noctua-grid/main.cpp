@@ -2,9 +2,11 @@
 // with poses. Subcommands: `occupancy` (3D log-odds voxel map, its 2D projection,
 // a map_server costmap and a PLY of occupied voxels) and `query` (step height and
 // worst class along a path on a terrain map; query.cpp).
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "app/provenance.hpp"
 #include "app/reproducible.hpp"
@@ -97,8 +99,14 @@ int run_occupancy(int argc, char** argv) {
     std::cout << json{{"frames", 0}, {"skipped", true}, {"out", out}}.dump(2) << "\n";
     return 0;
   }
-  const std::vector<FrameInput> frames = frames_from_manifest(o);
   const auto opt = load_options<grid::OccupancyOptions>(o, "occupancy.");
+  // The budget with this run's inserting threads (each has its own marks), before any frame.
+  const int threads = tool.threads() > 0 ? tool.threads() : int(std::max(1u, std::thread::hardware_concurrency()));
+  if (const double need = grid::occupancy_bytes(opt, threads); need > double(opt.max_memory_mb) * (1 << 20))
+    throw_usage(kOccupancyStage, "", "occupancy.max_memory_mb", std::to_string(opt.max_memory_mb),
+                "the voxel box needs " + grid::bytes_text(need) + " with " + std::to_string(threads) +
+                    " inserting threads (4 B per voxel + 1 B per voxel and thread)");
+  const std::vector<FrameInput> frames = frames_from_manifest(o);
   grid::OccupancyMap map(opt);
   json per_frame = json::array();
   std::vector<std::string> inputs{o.get_string("manifest")};
@@ -145,9 +153,10 @@ int run_occupancy(int argc, char** argv) {
   io::write_image(path("costmap.png"), cost);
   io::write_sidecar(path("costmap.png"),
                     {{"kind", "costmap"}, {"grid", frame_block}, {"yaml", "costmap.yaml"},
-                     {"encoding", {{"type", "png8"}, {"occupied", 0}, {"free", 254}, {"unknown", 205}}},
+                     {"encoding", {{"type", "png8"}, {"occupied", grid::kCostmapOccupied}, {"free", grid::kCostmapFree},
+                                   {"unknown", grid::kCostmapUnknown}}},
                      {"occupied_thresh", opt.occupied_thresh}, {"free_thresh", opt.free_thresh}, {"provenance", prov}});
-  io::write_text_atomic(path("costmap.yaml"), grid::costmap_yaml("costmap.png", g, opt.occupied_thresh, opt.free_thresh));
+  io::write_text_atomic(path("costmap.yaml"), grid::costmap_yaml("costmap.png", g));
   io::write_point_cloud(path("occupied.ply"), centres, p_occ, io::cloud_encoding_from_name(o.get_string("cloud_encoding")));
   io::write_sidecar(path("occupied.ply"), {{"kind", "occupied_voxel_centres"}, {"grid", frame_block},
                                            {"intensity", "occupancy probability"}, {"provenance", prov}});

@@ -1,6 +1,7 @@
 // `noctua-grid query --map DIR --path path.json [--out result.json]`: reads the
-// terrain map's window (map.json), step_height.exr and classes.png, walks the
-// path and prints the result as JSON on stdout (and writes it to --out).
+// terrain map's window (map.json), step_height.exr, negative_step.exr and
+// classes.png, walks the path and prints the result as JSON on stdout (and
+// writes it to --out).
 #include "query.hpp"
 
 #include <chrono>
@@ -26,7 +27,7 @@ const char* kQueryStage = "noctua-grid query";
 
 struct Map {
   grid::CellWindow window;
-  cv::Mat step_height, classes;
+  cv::Mat step_height, negative_step, classes;
   std::vector<std::string> files;
 };
 
@@ -38,7 +39,9 @@ double window_number(const json& w, const std::string& file, const char* key) {
 }
 
 // The terrain map contract (lib/grid/terrain_layers.hpp): map.json's "window",
-// step_height.exr (CV_32F, NaN unknown) and classes.png (8-bit TerrainClass).
+// step_height.exr and negative_step.exr (CV_32F, NaN unknown) and classes.png
+// (8-bit TerrainClass). All are required: a query without negative_step would
+// miss every ditch.
 Map read_map(const std::string& dir) {
   Map m;
   const std::string mj = (fs::path(dir) / "map.json").string();
@@ -68,6 +71,7 @@ Map read_map(const std::string& dir) {
     return img;
   };
   m.step_height = layer("step_height.exr", CV_32FC1);
+  m.negative_step = layer("negative_step.exr", CV_32FC1);
   m.classes = layer("classes.png", CV_8UC1);
   m.files.insert(m.files.begin(), mj);
   return m;
@@ -82,12 +86,15 @@ json result_json(const grid::CellWindow& w, const grid::Path& path, const grid::
   json cells = json::array(), per_class = json::object();
   for (const grid::PathCell& c : q.cells) cells.push_back({c.row, c.col});
   for (size_t k = 0; k < q.class_cells.size(); ++k) per_class[grid::class_name(grid::TerrainClass(k))] = q.class_cells[k];
-  const bool has_step = q.max_step_cell >= 0;
+  const bool has_step = q.max_step_cell >= 0, has_down = q.max_step_down_cell >= 0;
   return {{"points", path.points.size()},
           {"footprint_m", path.footprint_m},
           {"length_m", q.length_m},
+          {"max_step_m", std::isfinite(q.max_step) ? json(q.max_step) : json(nullptr)},
           {"max_step_height_m", has_step ? json(q.max_step_height) : json(nullptr)},
           {"max_step_at", has_step ? cell_json(w, q.cells[size_t(q.max_step_cell)]) : json(nullptr)},
+          {"max_step_down_m", has_down ? json(q.max_step_down) : json(nullptr)},
+          {"max_step_down_at", has_down ? cell_json(w, q.cells[size_t(q.max_step_down_cell)]) : json(nullptr)},
           {"worst_class", grid::class_name(q.worst_class)},
           {"worst_class_code", int(q.worst_class)},
           {"worst_at", cell_json(w, q.cells[size_t(q.worst_cell)])},
@@ -99,8 +106,8 @@ json result_json(const grid::CellWindow& w, const grid::Path& path, const grid::
 }  // namespace
 
 int run_query(int argc, char** argv) {
-  app::Tool tool(kQueryStage, "Largest step height and worst class along a path on a terrain map");
-  tool.io_option("map", "Terrain map directory (map.json window, step_height.exr, classes.png)");
+  app::Tool tool(kQueryStage, "Largest step up and down and worst class along a path on a terrain map");
+  tool.io_option("map", "Terrain map directory (map.json window, step_height.exr, negative_step.exr, classes.png)");
   tool.io_option("path", "Path JSON: {\"points\": [[x, y], ...], \"footprint_m\": w} (map metres)");
   tool.io_option("out", "Also write the result JSON here (atomically; with provenance)");
   tool.requirement([](const OptionSet& o) { return missing_required(o, {"map", "path"}); });
@@ -117,7 +124,8 @@ int run_query(int argc, char** argv) {
   const Map map = read_map(o.get_string("map"));
   if (!io::file_exists(path_file)) throw_usage(kQueryStage, path_file, "path", path_file, "not found");
   const grid::Path path = grid::path_from_json(io::read_json_file(path_file), path_file);
-  const grid::PathQueryResult q = grid::query_path(map.window, map.step_height, map.classes, path, path_file);
+  const grid::PathQueryResult q =
+      grid::query_path(map.window, map.step_height, map.negative_step, map.classes, path, path_file);
   json result = result_json(map.window, path, q);
   result["map"] = o.get_string("map");
   result["path"] = path_file;

@@ -5,7 +5,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
 #include <filesystem>
 #include <iostream>
 
@@ -56,6 +60,28 @@ std::vector<std::string> output_files() {
   return f;
 }
 
+// Bytes this tool holds for an output window of cols x rows cells besides the
+// tile pool: layers() (8 float layers and the classes, 33 B per cell), the
+// window's vegetation counts (8 B per cell), and the largest preview: its flipped
+// float copy (4 B per cell) and, at `scale` (at least 480 px across), the
+// enlarged float and RGB images (7 B per preview pixel).
+double window_bytes(double cols, double rows) {
+  const double scale = std::max(1.0, std::ceil(480 / cols));
+  return cols * rows * (33 + 8 + 4) + cols * rows * scale * scale * 7;
+}
+
+// "" when the window's bytes plus the pool's fit terrain.max_memory_mb (and the
+// window fits an int), else why not, with the bytes needed.
+std::string window_over_budget(const grid::TerrainOptions& t, double cols, double rows) {
+  const double need = window_bytes(cols, rows) + grid::terrain_pool_bytes(t);
+  if (need <= double(t.max_memory_mb) * (1 << 20) && cols <= INT32_MAX && rows <= INT32_MAX) return "";
+  std::ostringstream w;
+  w.precision(cols < 1e15 && rows < 1e15 ? 17 : 3);
+  w << "a window of " << cols << " x " << rows << " cells and the tile pool need " << grid::bytes_text(need)
+    << ", more than terrain.max_memory_mb = " << t.max_memory_mb;
+  return w.str();
+}
+
 void declare_terrain(app::Tool& tool) {
   tool.io_option("manifest", "Sequence manifest (frame ids, order, times t, poses world_from_rig, rig.rig_from_left_camera)");
   tool.io_option("input", "Directory of disparities <id><input_suffix> with sidecars (noctua-disparity/-filter --out)");
@@ -77,9 +103,19 @@ void declare_terrain(app::Tool& tool) {
     for (auto&& x : load_options<grid::VegetationPixelOptions>(o, "vegetation.").violations()) v.push_back(x);
     for (auto&& x : load_options<grid::VegetationClassOptions>(o, "vegetation.").violations()) v.push_back(x);
     if (!o.get_bool("window.auto")) {
-      for (const char* a : {"x", "y"}) {
-        const std::string lo = std::string("window.") + a + "_min", hi = std::string("window.") + a + "_max";
+      double cells[2] = {0, 0};
+      const double res = o.get_double("terrain.resolution_m");
+      for (int k = 0; k < 2; ++k) {
+        const std::string a = k ? "y" : "x", lo = "window." + a + "_min", hi = "window." + a + "_max";
         if (!(o.get_double(lo) < o.get_double(hi))) v.push_back(hi + " = " + o.value(hi).dump() + ": must be greater than " + lo);
+        cells[k] = std::ceil(o.get_double(hi) / res - 1e-9) - std::floor(o.get_double(lo) / res + 1e-9);  // as run_terrain
+      }
+      // Checked in double before any frame: +-1e6 m would otherwise be integrated, then fail to allocate.
+      if (v.empty() && res > 0) {
+        const auto t = load_options<grid::TerrainOptions>(o, "terrain.");
+        const std::string key = cells[0] >= cells[1] ? "window.x_max" : "window.y_max";
+        if (auto why = window_over_budget(t, cells[0], cells[1]); !why.empty())
+          v.push_back(key + " = " + o.value(key).dump() + ": " + why);
       }
     }
     return v;
@@ -259,6 +295,10 @@ int run_terrain(int argc, char** argv) {
     win.rows = int(std::ceil(o.get_double("window.y_max") / res - 1e-9) - y0);
   }
   if (win.cols <= 0 || win.rows <= 0) throw_runtime(kTerrainStage, o.get_string("manifest"), "no cell of the map was observed");
+  // An explicit window was checked up front; the observed extent can only be checked now.
+  if (auto why = window_over_budget(opt, win.cols, win.rows); !why.empty())
+    throw_usage(kTerrainStage, o.get_string("manifest"), "window.auto", "true",
+                why + " (the observed extent; give window.x_min .. window.y_max)");
   grid::TerrainLayers L = map.layers(win);
   json veg_stats;
   if (vegetation) {

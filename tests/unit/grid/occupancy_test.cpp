@@ -186,10 +186,56 @@ TEST(Projection, CostmapConventionAndOrientation) {
   EXPECT_EQ(c.at<uint8_t>(0, 0), 0);
   EXPECT_EQ(c.at<uint8_t>(3, 3), 254);
   EXPECT_EQ(c.at<uint8_t>(1, 1), 205);
-  const std::string y = grid::costmap_yaml("costmap.png", g, 0.65, 0.196);
+  const std::string y = grid::costmap_yaml("costmap.png", g);
   EXPECT_NE(y.find("origin: [-1, -1, 0.0]"), std::string::npos) << y;
   EXPECT_NE(y.find("negate: 0"), std::string::npos);
   EXPECT_THROW(grid::project_max_probability(g, L, 2, 3), Error);
+}
+
+// A box of exactly 2^31 voxels passes the voxel count but not the budget in
+// bytes; the message names the key, its value and the bytes needed.
+TEST(Occupancy, MemoryBudgetInBytes) {
+  auto o = grid::OccupancyOptions();
+  o.resolution_m = 1, o.x_min = 0, o.x_max = 2048, o.y_min = 0, o.y_max = 1024, o.z_min = 0, o.z_max = 1024;
+  const double need = 2147483648.0 * (4 + 1 + 1.0 / 64) + 2048.0 * 1024 * 5;
+  EXPECT_DOUBLE_EQ(grid::occupancy_bytes(o, 1), need);
+  EXPECT_GT(grid::occupancy_bytes(o, 2), need);
+  std::string all;
+  for (const auto& v : o.violations()) all += v + "\n";
+  EXPECT_NE(all.find("occupancy.max_memory_mb = 4096: the voxel box needs " + grid::bytes_text(need)),
+            std::string::npos) << all;
+  o.max_memory_mb = 11000;  // the budget can be raised
+  EXPECT_TRUE(o.violations().empty());
+  // The default box fits the default budget easily.
+  EXPECT_LT(grid::occupancy_bytes(grid::OccupancyOptions(), 8), 4096.0 * (1 << 20) / 8);
+}
+
+// Whatever thresholds are accepted, map_server never reads an unknown cell
+// (NaN) as free: the YAML's thresholds belong to the PNG's codes.
+TEST(Projection, UnknownNeverReadsFreeForAnyAcceptedThresholds) {
+  cv::Mat p(1, 5, CV_32F);
+  p.at<float>(0, 0) = NAN, p.at<float>(0, 1) = 0.01f, p.at<float>(0, 2) = 0.3f, p.at<float>(0, 3) = 0.5f,
+  p.at<float>(0, 4) = 0.99f;
+  for (auto [occ, fr] : {std::pair{0.65, 0.196}, {0.65, 0.25}, {0.9, 0.45}, {0.5, 0.0}, {1.0, 0.499}, {0.01, 0.001}}) {
+    auto o = grid::OccupancyOptions();
+    o.occupied_thresh = occ, o.free_thresh = fr;
+    ASSERT_TRUE(o.violations().empty()) << occ << " " << fr;
+    const cv::Mat c = grid::costmap_image(p, occ, fr);
+    const std::string y = grid::costmap_yaml("costmap.png", grid::GridGeometry::from_extent({0, 0, 0}, {1, 1, 1}, 0.1));
+    auto num = [&](const std::string& key) { return std::stod(y.substr(y.find(key + ": ") + key.size() + 2)); };
+    const double yo = num("occupied_thresh"), yf = num("free_thresh");
+    EXPECT_EQ(grid::map_server_reads(c.at<uint8_t>(0, 0), yo, yf), grid::MapServerCell::unknown) << occ << " " << fr;
+    // And what map_server reads as free is what Noctua called free (p < free_thresh < 0.5).
+    for (int i = 1; i < 5; ++i) {
+      if (grid::map_server_reads(c.at<uint8_t>(0, i), yo, yf) == grid::MapServerCell::free) {
+        EXPECT_LT(p.at<float>(0, i), fr);
+      }
+    }
+  }
+  auto o = grid::OccupancyOptions();
+  o.occupied_thresh = 0.9, o.free_thresh = 0.5;  // a voxel at the prior would be free
+  ASSERT_EQ(o.violations().size(), 1u);
+  EXPECT_NE(o.violations()[0].find("occupancy.free_thresh = 0.5"), std::string::npos) << o.violations()[0];
 }
 
 // A band above a sloped ground plane: the same voxel height counts where the

@@ -20,9 +20,10 @@ const float kNaN = std::numeric_limits<float>::quiet_NaN();
 struct Map {
   CellWindow w{0, 0, 1.0, 10, 10};
   cv::Mat step = cv::Mat(10, 10, CV_32F, cv::Scalar(0.01f));
+  cv::Mat negative = cv::Mat(10, 10, CV_32F, cv::Scalar(kNaN));  // no evidence of a drop
   cv::Mat classes = cv::Mat(10, 10, CV_8U, cv::Scalar(uint8_t(TerrainClass::ground)));
   PathQueryResult query(std::vector<cv::Point2d> pts, double footprint = 0) const {
-    return query_path(w, step, classes, Path{std::move(pts), footprint}, "path.json");
+    return query_path(w, step, negative, classes, Path{std::move(pts), footprint}, "path.json");
   }
 };
 
@@ -116,6 +117,38 @@ TEST(PathQuery, WorstClassBySeverityAndWhereTheMaximaAre) {
   const auto n = worst(9.5);
   EXPECT_TRUE(std::isnan(n.max_step_height));
   EXPECT_EQ(n.max_step_cell, -1);
+}
+
+TEST(PathQuery, ADitchIsItsDropNotItsLips) {
+  // Row 4 crosses a 0.45 m ditch at columns 4-5: the lips' step is 0.017 m, the
+  // ditch cells are unknown with the drop bound; the far lip is classed positive
+  // (the map lets positive win) but bounds the drop too.
+  Map m;
+  m.step.at<float>(4, 3) = 0.017f;
+  m.step.at<float>(4, 4) = m.step.at<float>(4, 5) = kNaN;
+  m.classes.at<uint8_t>(4, 4) = m.classes.at<uint8_t>(4, 5) = uint8_t(TerrainClass::unknown);
+  m.negative.at<float>(4, 4) = 0.45f, m.negative.at<float>(4, 5) = 0.4f;
+  m.negative.at<float>(4, 2) = 0;  // seen as no ditch: a 0 bound is no obstacle
+  m.classes.at<uint8_t>(4, 6) = uint8_t(TerrainClass::positive_obstacle);
+  m.negative.at<float>(4, 6) = 0.3f;
+  const auto q = m.query({{0.5, 4.5}, {9.5, 4.5}});
+  EXPECT_FLOAT_EQ(q.max_step_height, 0.017f);
+  EXPECT_FLOAT_EQ(q.max_step_down, 0.45f);
+  EXPECT_EQ(q.cells[size_t(q.max_step_down_cell)].col, 4);
+  EXPECT_FLOAT_EQ(q.max_step, 0.45f);
+  EXPECT_EQ(q.worst_class, TerrainClass::negative_obstacle);
+  EXPECT_EQ(q.class_cells[size_t(TerrainClass::negative_obstacle)], 3u);
+  EXPECT_EQ(q.class_cells[size_t(TerrainClass::positive_obstacle)], 0u);
+  // Only the positive lip on the path: still the drop's class.
+  const auto lip = m.query({{6.5, 3.5}, {6.5, 5.5}});
+  EXPECT_EQ(lip.worst_class, TerrainClass::negative_obstacle);
+  EXPECT_EQ(lip.cells[size_t(lip.worst_cell)].row, 4);
+  // No drop anywhere: max_step is the step height.
+  const Map flat;
+  const auto f = flat.query({{0.5, 4.5}, {9.5, 4.5}});
+  EXPECT_TRUE(std::isnan(f.max_step_down));
+  EXPECT_EQ(f.max_step_down_cell, -1);
+  EXPECT_FLOAT_EQ(f.max_step, 0.01f);
 }
 
 TEST(PathQuery, BadPathsNameThePoint) {
