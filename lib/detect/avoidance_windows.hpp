@@ -19,7 +19,8 @@
 // pixels; blocked_score = (near + missing_weight missing) / pixels.
 //
 // Blind windows (the safety rule, the same for every method): a window is blind
-// when fewer than min_valid_fraction of its pixels (and always when none) hold
+// when fewer than min_valid_fraction (default 0.5: most of it must be seen; at
+// exactly the fraction it is sighted) of its pixels, and always when none, hold
 // a valid disparity. Missing disparity is no evidence of free space, so a blind
 // window is blocked in every method and is never a steering target, whatever
 // near_rate or blocked_score say; a blind band (no valid disparity anywhere, or

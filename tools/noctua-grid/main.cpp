@@ -1,6 +1,6 @@
 // noctua-grid: maps for a planner or a gait controller from disparity sequences
 // with poses. Subcommands: `occupancy` (3D log-odds voxel map, its 2D projection,
-// a map_server costmap and a PLY of occupied voxels) and `query` (step height and
+// a map_server costmap and a PLY of occupied voxels) and `query` (steps up and down and
 // worst class along a path on a terrain map; query.cpp).
 #include <algorithm>
 #include <chrono>
@@ -186,7 +186,7 @@ int run(int argc, char** argv) {
                  "Subcommands:\n"
                  "  occupancy   3D occupancy voxels, probability EXR, map_server costmap, PLY (--help for its options)\n"
                  "  terrain     2.5D terrain layers (elevation, slope, steps, negative obstacles) and classes\n"
-                 "  query       max step height and worst class along a path on a terrain map\n"
+                 "  query       max step up / down and worst class along a path on a terrain map\n"
                  "  ins-to-tum  KITTI/Karlsruhe INS text to TUM poses of the left camera (for occupancy --poses)\n";
     return sub.empty() ? 2 : 0;
   }

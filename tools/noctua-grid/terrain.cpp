@@ -9,9 +9,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <sstream>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "app/provenance.hpp"
 #include "app/reproducible.hpp"

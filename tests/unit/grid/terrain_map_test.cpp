@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "core/parallel.hpp"
+#include "grid/grid_geometry.hpp"
 #include "grid/terrain_map.hpp"
 #include "grid_scene.hpp"
 
@@ -190,6 +191,20 @@ TEST(terrain_map, BadOptionsAreOneMessage) {
     EXPECT_NE(s.find("terrain.voxel_height_m = 0.07"), std::string::npos) << s;
     EXPECT_NE(s.find("terrain.max_range_m = 0.2"), std::string::npos) << s;
   }
+}
+
+TEST(terrain_map, PoolBeyondTheMemoryBudgetNamesTheBytes) {
+  TerrainOptions o;
+  EXPECT_DOUBLE_EQ(terrain_pool_bytes(o), 64.0 * 32 * 32 * (50 * 24 + 64));  // 2.5 m of 5 cm voxels
+  o.pool_tiles = 100000;  // 129 GB
+  const auto v = o.violations();
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_NE(v[0].find("terrain.max_memory_mb = 4096: the tile pool (pool_tiles = 100000) needs " +
+                      bytes_text(terrain_pool_bytes(o))),
+            std::string::npos)
+      << v[0];
+  o.max_memory_mb = 1 << 20;
+  EXPECT_TRUE(o.violations().empty());
 }
 
 TEST(terrain_map, ColumnsWithoutPointsAreNoEvidenceOfADrop) {
