@@ -74,8 +74,23 @@ class LockStep {
 
 struct Item {
   std::string path;
-  int64_t offset_ns;  // recorded time since the first frame
+  int64_t device_ns, host_ns;  // recorded stamps since the recording's first frame (either side)
 };
+
+// Recorded stamps of frame i on one side: the sidecar's device_ns/host_ns, else
+// the frame's "t", else i frame periods (a hand-made sequence without sidecars).
+struct Stamps {
+  int64_t device_ns, host_ns;
+};
+Stamps recorded_stamps(const io::Frame& f, size_t i, const std::string& path, double period_ns) {
+  int64_t t = f.t ? std::llround(*f.t * 1e9) : std::llround(i * period_ns);
+  Stamps s{t, t};
+  if (auto sidecar = io::read_sidecar(path)) {
+    if (sidecar->contains("device_ns")) s.device_ns = sidecar->at("device_ns").get<int64_t>();
+    s.host_ns = sidecar->contains("host_ns") ? sidecar->at("host_ns").get<int64_t>() : s.device_ns;
+  }
+  return s;
+}
 
 class ReplaySource : public CameraSource {
  public:
@@ -84,23 +99,29 @@ class ReplaySource : public CameraSource {
     if (fs::is_directory(manifest)) manifest = (fs::path(manifest) / "manifest.json").string();
     io::Sequence seq = io::read_manifest(manifest);
     if (seq.frames.empty()) throw_usage("", c.sequence, "frames", "[]", "the replayed sequence has no frames");
-    double period_ns = 1e9 / c.frame_rate_hz.value_or(30.0);
-    std::optional<int64_t> t0;
+    const double period_ns = 1e9 / c.frame_rate_hz.value_or(30.0);
+    // The recording paired on this clock; replay is timed by it so that the
+    // same frames meet again in the pairer.
+    host_clock_ = seq.rig.is_object() && seq.rig.value("clock", "") == "host";
+    // One origin for both sides: the recording's earliest first stamp. Each
+    // side measured from its own first frame would add the first pair's skew
+    // to every later pair (about half of a 1 ms-tolerance recording lost).
+    const Stamps first_left = recorded_stamps(seq.frames[0], 0, seq.frames[0].left, period_ns);
+    const Stamps first_right = recorded_stamps(seq.frames[0], 0, seq.frames[0].right, period_ns);
+    const Stamps origin{std::min(first_left.device_ns, first_right.device_ns),
+                        std::min(first_left.host_ns, first_right.host_ns)};
     for (size_t i = 0; i < seq.frames.size(); ++i) {
       const io::Frame& f = seq.frames[i];
       const std::string& path = c.role == "left" ? f.left : f.right;
-      int64_t t = std::llround(i * period_ns);
-      auto sidecar = io::read_sidecar(path);
-      if (sidecar && sidecar->contains("device_ns")) t = sidecar->at("device_ns").get<int64_t>();
-      else if (f.t) t = std::llround(*f.t * 1e9);
-      if (!t0) t0 = t;
-      if (!items_.empty() && t - *t0 < items_.back().offset_ns)
+      const Stamps s = recorded_stamps(f, i, path, period_ns);
+      Item item{path, s.device_ns - origin.device_ns, s.host_ns - origin.host_ns};
+      if (!items_.empty() && offset(item) < offset(items_.back()))
         throw_usage("", manifest, "frames[" + std::to_string(i) + "]", f.id, "frame times go backwards");
-      items_.push_back({path, t - *t0});
+      items_.push_back(std::move(item));
     }
     description_ = "replay:" + manifest + " (" + c.role + ", " + std::to_string(items_.size()) + " frames)";
     // Joined on opening, before any source starts, so none runs ahead unseen.
-    if (c.speed == 0) lockstep_slot_ = LockStep::instance().join(items_.front().offset_ns);
+    if (c.speed == 0) lockstep_slot_ = LockStep::instance().join(offset(items_.front()));
   }
   ~ReplaySource() override { stop(); }
 
@@ -115,10 +136,10 @@ class ReplaySource : public CameraSource {
       return std::nullopt;
     }
     const Item& item = items_[next_];
-    if (lockstep_slot_ && !LockStep::instance().wait_turn(*lockstep_slot_, item.offset_ns, timeout))
+    if (lockstep_slot_ && !LockStep::instance().wait_turn(*lockstep_slot_, offset(item), timeout))
       return std::nullopt;
     // Re-timed: at speed s the recording plays s times faster.
-    int64_t due_ns = config_.speed > 0 ? std::llround(item.offset_ns / config_.speed) : 0;
+    int64_t due_ns = config_.speed > 0 ? std::llround(offset(item) / config_.speed) : 0;
     auto due = start_ + std::chrono::nanoseconds(due_ns);
     if (due > Clock::now() + timeout) {
       std::this_thread::sleep_for(timeout);
@@ -128,14 +149,17 @@ class ReplaySource : public CameraSource {
     RawFrame f;
     f.camera = config_.name;
     f.frame_id = next_;
-    // The recorded spacing, compressed by the speed (kept as recorded at speed 0).
-    f.device_ns = epoch_ns_ + (config_.speed > 0 ? due_ns : item.offset_ns);
-    f.host_ns = realtime_ns();
+    // The recorded stamps, on both clocks and at every speed (the speed changes
+    // only when frames are released): whichever clock the replaying rig pairs
+    // by, its pairer sees the recorded skews and pairs the recorded pairs.
+    f.device_ns = epoch_ns_ + item.device_ns;
+    f.host_ns = epoch_ns_ + item.host_ns;
     f.image = io::read_image(item.path);
     f.bit_depth = f.image.depth() == CV_16U ? 16 : 8;
     f.pixel_format = f.image.channels() == 3 ? "RGB8" : f.image.depth() == CV_16U ? "Mono16" : "Mono8";
     if (auto s = io::read_sidecar(item.path)) {
       // What the original camera reported travels with the frame.
+      if (s->contains("frame_id")) f.frame_id = s->at("frame_id").get<uint64_t>();
       if (s->contains("bit_depth")) f.bit_depth = s->at("bit_depth").get<int>();
       if (s->contains("pixel_format")) f.pixel_format = s->at("pixel_format").get<std::string>();
       if (s->contains("exposure_us")) f.exposure_us = s->at("exposure_us").get<double>();
@@ -144,7 +168,7 @@ class ReplaySource : public CameraSource {
     }
     ++next_;
     if (lockstep_slot_)
-      LockStep::instance().advance(*lockstep_slot_, next_ < items_.size() ? items_[next_].offset_ns : LockStep::kDone);
+      LockStep::instance().advance(*lockstep_slot_, next_ < items_.size() ? offset(items_[next_]) : LockStep::kDone);
     return f;
   }
   void stop() override {
@@ -163,7 +187,11 @@ class ReplaySource : public CameraSource {
   }
 
  private:
+  // Time of an item on the clock the recording paired by.
+  int64_t offset(const Item& i) const { return host_clock_ ? i.host_ns : i.device_ns; }
+
   CameraConfig config_;
+  bool host_clock_ = false;
   std::vector<Item> items_;
   std::string description_;
   std::atomic<size_t> next_{0};  // read by stats() from the status thread
