@@ -44,17 +44,16 @@ class BoundedQueue {
     }
     ready_.notify_all();
   }
-  // Closes and throws away what is queued; returns how many items that was.
-  size_t discard() {
-    size_t n;
+  // Closes and takes out what is queued (oldest first), so the caller can account for it.
+  std::deque<T> discard() {
+    std::deque<T> taken;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       closed_ = true;
-      n = items_.size();
-      items_.clear();
+      taken.swap(items_);
     }
     ready_.notify_all();
-    return n;
+    return taken;
   }
   size_t size() const {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -16,6 +16,10 @@ using nlohmann::json;
 
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+json frame_ref(const RawFrame& f) {
+  return {{"camera", f.camera}, {"frame_id", f.frame_id}, {"device_ns", f.device_ns}, {"host_ns", f.host_ns}};
+}
+
 struct QueuedPair {
   size_t pair;
   std::string id;
@@ -37,7 +41,8 @@ class Session {
   }
 
   SessionResult run(std::optional<double> software_trigger_hz, const std::atomic<bool>& stop_requested,
-                    const std::function<void(const SessionStatus&)>& on_status);
+                    const std::function<void(const SessionStatus&)>& on_status,
+                    const std::function<void(const json&)>& on_event);
 
  private:
   void acquire(size_t cam) {
@@ -72,13 +77,59 @@ class Session {
         pairs_[item->pair].writer->write(item->id, item->frames);
         (*written_[item->pair])++;
       } catch (const io::DiskFull& e) {
+        dropped_disk_full_++;
+        log_dropped(item->pair, "disk full", item->frames.left, item->frames.right, item->id, e.what());
         fail("disk full", e.what());
-        discarded_ += queue_.discard();  // the disk is gone: queued pairs cannot be kept
+        discard_queued();  // the disk is gone: queued pairs cannot be kept
       } catch (const std::exception& e) {
+        dropped_write_failed_++;
+        log_dropped(item->pair, "write failed", item->frames.left, item->frames.right, item->id, e.what());
         fail("write failed", e.what());
-        discarded_ += queue_.discard();
+        discard_queued();
       }
     }
+  }
+
+  void discard_queued() {
+    for (const QueuedPair& q : queue_.discard()) {
+      discarded_++;
+      log_dropped(q.pair, "discarded after write error", q.frames.left, q.frames.right, q.id, "");
+    }
+  }
+
+  // Events are queued here and written by the calling thread (drain_events), so
+  // that neither acquisition nor the writers wait for the log file.
+  void log_event(json e) {
+    std::lock_guard<std::mutex> lock(events_mutex_);
+    events_.push_back(std::move(e));
+  }
+  void log_dropped(size_t p, const std::string& reason, const RawFrame& left, const RawFrame& right,
+                   const std::string& id, const std::string& error) {
+    json e = {{"event", "dropped"}, {"pair", pairs_[p].config.name}, {"reason", reason},
+              {"left", frame_ref(left)}, {"right", frame_ref(right)}};
+    if (!id.empty()) e["id"] = id;
+    if (!error.empty()) e["error"] = error;
+    log_event(std::move(e));
+  }
+  // Called with route_mutex_ held, after every push to or flush of pair p's pairer.
+  void log_unpaired(size_t p) {
+    for (const UnpairedFrame& u : pairers_[p].take_unpaired())
+      log_event({{"event", "unpaired"},
+                 {"pair", pairs_[p].config.name},
+                 {"side", u.side == Side::kLeft ? "left" : "right"},
+                 {"camera", u.camera},
+                 {"frame_id", u.frame_id},
+                 {"device_ns", u.device_ns},
+                 {"host_ns", u.host_ns},
+                 {"reason", u.overflow ? "other camera silent (pending frames full)" : "no partner within tolerance"}});
+  }
+  void drain_events(const std::function<void(const json&)>& on_event) {
+    std::vector<json> events;
+    {
+      std::lock_guard<std::mutex> lock(events_mutex_);
+      events.swap(events_);
+    }
+    for (const json& e : events) on_event(e);
   }
 
   void trigger_loop(double hz, const std::vector<size_t>& cams) {
@@ -101,14 +152,17 @@ class Session {
       Side side = pc.left == name ? Side::kLeft : Side::kRight;
       // cv::Mat copies share pixels: a camera in two pairs costs no image copy.
       for (auto& fp : pairers_[p].push(side, frame)) enqueue(p, std::move(fp.first), std::move(fp.second));
+      log_unpaired(p);
     }
   }
 
   // Pairs still held by the pairers once acquisition has ended.
   void flush_pairers() {
     std::lock_guard<std::mutex> lock(route_mutex_);
-    for (size_t p = 0; p < pairs_.size(); ++p)
+    for (size_t p = 0; p < pairs_.size(); ++p) {
       for (auto& fp : pairers_[p].flush()) enqueue(p, std::move(fp.first), std::move(fp.second));
+      log_unpaired(p);
+    }
   }
 
   // Called with route_mutex_ held.
@@ -116,11 +170,17 @@ class Session {
     if (options_.frames > 0 && accepted_[p] >= static_cast<uint64_t>(options_.frames)) return;
     if (queue_.size() >= queue_.capacity()) {
       queue_drops_++;
+      log_dropped(p, "queue full", left, right, "", "");
       return;
     }
     QueuedPair q{p, pairs_[p].writer->next_id(), FramePair{std::move(left), std::move(right)}};
-    if (queue_.try_push(std::move(q))) accepted_[p]++;
-    else discarded_++;  // closed after a write error
+    const RawFrame l = q.frames.left, r = q.frames.right;  // shares the pixels, no copy
+    if (queue_.try_push(std::move(q))) {
+      accepted_[p]++;
+    } else {  // closed after a write error
+      discarded_++;
+      log_dropped(p, "discarded after write error", l, r, "", "");
+    }
   }
 
   bool all_pairs_done() {
@@ -171,6 +231,8 @@ class Session {
             {"queue", {{"capacity", options_.queue_pairs},
                        {"high_water", queue_.high_water()},
                        {"dropped_full", last.queue_drops},
+                       {"dropped_disk_full", dropped_disk_full_.load()},
+                       {"dropped_write_failed", dropped_write_failed_.load()},
                        {"discarded_after_write_error", discarded_.load()}}}};
   }
 
@@ -190,7 +252,10 @@ class Session {
   BoundedQueue<QueuedPair> queue_;
   std::atomic<bool> stopping_{false};
   std::atomic<size_t> exhausted_{0};     // sources that ended (replays)
-  std::atomic<uint64_t> discarded_{0};   // pairs lost to a write error
+  std::atomic<uint64_t> discarded_{0};   // queued pairs thrown away after a write error
+  std::atomic<uint64_t> dropped_disk_full_{0}, dropped_write_failed_{0};  // pairs whose own write failed
+  std::mutex events_mutex_;
+  std::vector<json> events_;  // for on_event, oldest first
   std::mutex fail_mutex_;
   std::string reason_, error_;
   std::mutex route_mutex_;  // guards the pairers, accepted_ and queue_drops_
@@ -203,7 +268,8 @@ class Session {
 };
 
 SessionResult Session::run(std::optional<double> software_trigger_hz, const std::atomic<bool>& stop_requested,
-                           const std::function<void(const SessionStatus&)>& on_status) {
+                           const std::function<void(const SessionStatus&)>& on_status,
+                           const std::function<void(const json&)>& on_event) {
   const auto t0 = Clock::now();
   std::vector<std::thread> writers, acquirers;
   for (int i = 0; i < options_.writers; ++i) writers.emplace_back([&] { write_loop(); });
@@ -225,6 +291,7 @@ SessionResult Session::run(std::optional<double> software_trigger_hz, const std:
   auto last_status = t0;
   while (!stopping_) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    drain_events(on_event);
     double elapsed = seconds_since(t0);
     if (stop_requested) reason = "signal";
     else if (options_.duration_s > 0 && elapsed >= options_.duration_s) reason = "duration";
@@ -250,6 +317,7 @@ SessionResult Session::run(std::optional<double> software_trigger_hz, const std:
   flush_pairers();
   queue_.close();
   for (auto& t : writers) t.join();
+  drain_events(on_event);
   double dt = seconds_since(last_status);
   SessionStatus final_status = status(seconds_since(t0), dt);
   on_status(final_status);
@@ -302,8 +370,9 @@ std::string format_status(const SessionStatus& s) {
 SessionResult run_session(std::vector<SessionCamera>& cameras, std::vector<SessionPair>& pairs,
                           std::optional<double> software_trigger_hz, const SessionOptions& options,
                           const std::atomic<bool>& stop_requested,
-                          const std::function<void(const SessionStatus&)>& on_status) {
-  return Session(cameras, pairs, options).run(software_trigger_hz, stop_requested, on_status);
+                          const std::function<void(const SessionStatus&)>& on_status,
+                          const std::function<void(const nlohmann::json&)>& on_event) {
+  return Session(cameras, pairs, options).run(software_trigger_hz, stop_requested, on_status, on_event);
 }
 
 }  // namespace noctua::capture

@@ -83,10 +83,19 @@ struct SessionResult {
 };
 
 // Runs until a stop condition; closes every writer. `on_status` is called every
-// status_interval_s from the calling thread (and once at the end).
+// status_interval_s from the calling thread (and once at the end). `on_event`
+// gets, from the calling thread and before run_session returns, one object per
+// frame or pair the recording lost:
+//   {"event": "unpaired", "pair", "side", "camera", "frame_id", "device_ns", "host_ns", "reason"}
+//   {"event": "dropped", "pair", "reason", "left": {camera, frame_id, device_ns, host_ns}, "right": {...},
+//    "id"? (the frame id it had been given), "error"?}
+// with dropped reasons "queue full", "disk full", "write failed", "discarded after write error".
+// Each one is also counted in the summary (pairing stats; queue.dropped_full,
+// dropped_disk_full, dropped_write_failed, discarded_after_write_error).
 SessionResult run_session(std::vector<SessionCamera>& cameras, std::vector<SessionPair>& pairs,
                           std::optional<double> software_trigger_hz, const SessionOptions& options,
                           const std::atomic<bool>& stop_requested,
-                          const std::function<void(const SessionStatus&)>& on_status);
+                          const std::function<void(const SessionStatus&)>& on_status,
+                          const std::function<void(const nlohmann::json&)>& on_event);
 
 }  // namespace noctua::capture

@@ -16,7 +16,12 @@ nlohmann::json PairingStats::to_json() const {
 FramePairer::FramePairer(double tolerance_ms, bool use_host_clock, size_t max_pending)
     : tolerance_ns_(std::llround(tolerance_ms * 1e6)), host_(use_host_clock), max_pending_(max_pending) {}
 
+void FramePairer::note_unpaired(int side, const RawFrame& f, bool overflow) {
+  unpaired_.push_back({static_cast<Side>(side), f.camera, f.frame_id, f.device_ns, f.host_ns, overflow});
+}
+
 void FramePairer::drop_front(int side) {
+  note_unpaired(side, pending_[side].front(), false);
   pending_[side].pop_front();
   (side == 0 ? stats_.unpaired_left : stats_.unpaired_right)++;
 }
@@ -31,6 +36,7 @@ std::vector<std::pair<RawFrame, RawFrame>> FramePairer::push(Side side, RawFrame
   }
   pending_[s].push_back(std::move(frame));
   if (pending_[s].size() > max_pending_) {
+    note_unpaired(s, pending_[s].front(), true);
     pending_[s].pop_front();
     stats_.overflow++;
   }

@@ -9,6 +9,7 @@
 #include <deque>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -26,6 +27,15 @@ struct PairingStats {
   nlohmann::json to_json() const;
 };
 
+// A frame the pairer gave up on, for the capture log (no pixels kept).
+struct UnpairedFrame {
+  Side side;
+  std::string camera;
+  uint64_t frame_id = 0;
+  int64_t device_ns = 0, host_ns = 0;
+  bool overflow = false;  // the other camera fell silent (else: no partner within tolerance)
+};
+
 class FramePairer {
  public:
   // `use_host_clock`: pair by host_ns instead of device_ns. `max_pending`:
@@ -38,18 +48,22 @@ class FramePairer {
   std::vector<std::pair<RawFrame, RawFrame>> flush();
 
   const PairingStats& stats() const { return stats_; }
+  // The frames counted as unpaired or overflow since the last call, oldest first.
+  std::vector<UnpairedFrame> take_unpaired() { return std::exchange(unpaired_, {}); }
 
  private:
   int64_t time(const RawFrame& f) const { return host_ ? f.host_ns : f.device_ns; }
   // Decides the fronts while enough is known; `final_pass` decides without look-ahead.
   void match(std::vector<std::pair<RawFrame, RawFrame>>& out, bool final_pass);
   void drop_front(int side);
+  void note_unpaired(int side, const RawFrame& f, bool overflow);
 
   int64_t tolerance_ns_;
   bool host_;
   size_t max_pending_;
   std::deque<RawFrame> pending_[2];
   PairingStats stats_;
+  std::vector<UnpairedFrame> unpaired_;
 };
 
 }  // namespace noctua::capture

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <functional>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "cli_helpers.hpp"
@@ -55,6 +57,41 @@ std::string write_rig(const TempDir& dir, const std::string& sequence, double sp
   std::string path = dir / "rig.json";
   write_file(path, rig.dump(2));
   return path;
+}
+
+// Stamps the frames of write_recording(dir, n) as two cameras on one clock
+// would: sidecars with device_ns, host_ns, frame_id and bit_depth. Right is
+// skew_ns(i) after left; the first pair's skew (+0.8 ms, then -0.8 / +0.8 ms
+// alternating) is what a replay that measured each side from its own first
+// frame carried into every later pair. Pairs in `late` get a right frame 20 ms
+// late: no partner within the rigs' 1 ms, so both frames are unpaired.
+void stamp_recording(const TempDir& dir, int n, const std::set<int>& late = {}) {
+  for (int i = 0; i < n; ++i) {
+    char id[16];
+    std::snprintf(id, sizeof id, "%03d", i);
+    const int64_t t = 7000000000 + int64_t(i) * 33333333;
+    const int64_t skew = late.count(i) ? 20000000 : i == 0 || i % 2 == 1 ? 800000 : -800000;
+    write_file(dir / (std::string("rec/left/") + id + ".png.json"),
+               json{{"device_ns", t}, {"host_ns", t + 3000000}, {"frame_id", 500 + i}, {"bit_depth", 14}}.dump());
+    write_file(dir / (std::string("rec/right/") + id + ".png.json"),
+               json{{"device_ns", t + skew}, {"host_ns", t + 3000000 + skew}, {"frame_id", 900 + i}, {"bit_depth", 14}}
+                   .dump());
+  }
+}
+
+// The JSON lines of a --log-json file.
+std::vector<json> read_events(const std::string& path) {
+  std::vector<json> events;
+  std::istringstream in(read_file(path));
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) events.push_back(json::parse(line));
+  return events;
+}
+
+size_t count_events(const std::vector<json>& events, const std::string& event, const std::string& reason = "") {
+  size_t n = 0;
+  for (const json& e : events) n += e["event"] == event && (reason.empty() || e["reason"] == reason);
+  return n;
 }
 
 RunResult capture(const std::vector<std::string>& args) {
@@ -108,6 +145,76 @@ TEST(CaptureReplay, RecordsEveryPairBitExactWithSidecarsAndManifest) {
   EXPECT_EQ(summary["result"]["pairs"]["main"]["pairing"]["unpaired_left"], 0);
 }
 
+// Pair for pair: ids, device counters, both stamps (as skew and as time since
+// the first frame: a replay stamps from its own start) and pixels.
+void expect_same_pairs(const std::string& recorded_dir, const std::string& replayed_dir) {
+  json a = read_json(recorded_dir + "/manifest.json"), b = read_json(replayed_dir + "/manifest.json");
+  ASSERT_EQ(b["frames"].size(), a["frames"].size()) << replayed_dir;
+  io::Sequence sa = io::read_manifest(recorded_dir + "/manifest.json"), sb = io::read_manifest(replayed_dir + "/manifest.json");
+  auto ns = [](const json& f, const char* key) { return f[key].get<int64_t>(); };
+  const json &a0 = a["frames"][0], &b0 = b["frames"][0];
+  for (size_t i = 0; i < a["frames"].size(); ++i) {
+    const json &fa = a["frames"][i], &fb = b["frames"][i];
+    EXPECT_EQ(fb["id"], fa["id"]) << i;
+    EXPECT_EQ(fb["left_frame_id"], fa["left_frame_id"]) << i;
+    EXPECT_EQ(fb["right_frame_id"], fa["right_frame_id"]) << i;
+    for (const char* clock : {"device", "host"}) {
+      const std::string l = std::string("left_") + clock + "_ns", r = std::string("right_") + clock + "_ns";
+      EXPECT_EQ(ns(fb, r.c_str()) - ns(fb, l.c_str()), ns(fa, r.c_str()) - ns(fa, l.c_str())) << clock << " skew, pair " << i;
+      EXPECT_EQ(ns(fb, l.c_str()) - ns(b0, l.c_str()), ns(fa, l.c_str()) - ns(a0, l.c_str())) << clock << " time, pair " << i;
+    }
+    EXPECT_EQ(cv::norm(io::read_image(sa.frames[i].left), io::read_image(sb.frames[i].left), cv::NORM_INF), 0) << i;
+    EXPECT_EQ(cv::norm(io::read_image(sa.frames[i].right), io::read_image(sb.frames[i].right), cv::NORM_INF), 0) << i;
+  }
+}
+
+TEST(CaptureReplay, AReplayedRecordingGivesBackEveryRecordedPairAtEverySpeed) {
+  TempDir dir;
+  constexpr int kPairs = 60;
+  std::string rec = write_recording(dir, kPairs, 32, 24);
+  stamp_recording(dir, kPairs);
+  // A recording as noctua-capture makes one, of two cameras whose first
+  // frames are 0.8 ms apart ...
+  RunResult a = capture({write_rig(dir, rec, 0), "--out", dir / "a"});
+  ASSERT_EQ(a.exit_code, 0) << a.describe();
+  EXPECT_EQ(read_json(dir / "a/capture.json")["result"]["pairs"]["main"]["written"], kPairs);
+  // ... replayed as fast as possible and at 4x the recorded timing.
+  for (double speed : {0.0, 4.0}) {
+    std::string out = dir / ("b" + std::to_string(int(speed)));
+    RunResult b = capture({write_rig(dir, dir / "a/main", speed), "--out", out});
+    ASSERT_EQ(b.exit_code, 0) << b.describe();
+    json pairing = read_json(out + "/capture.json")["result"]["pairs"]["main"]["pairing"];
+    EXPECT_EQ(pairing["paired"], kPairs) << "speed " << speed << ": " << pairing.dump();
+    EXPECT_EQ(pairing["unpaired_left"], 0) << "speed " << speed;
+    expect_same_pairs(dir / "a/main", out + "/main");
+  }
+}
+
+TEST(CaptureReplay, LogJsonNamesEveryUnpairedFrameThenTheSummary) {
+  TempDir dir;
+  std::string rec = write_recording(dir, 20, 32, 24);
+  stamp_recording(dir, 20, {5, 9});
+  RunResult r = capture({write_rig(dir, rec, 0), "--out", dir / "out", "--log-json", dir / "log.jsonl"});
+  ASSERT_EQ(r.exit_code, 0) << r.describe();
+  json pairing = read_json(dir / "out/capture.json")["result"]["pairs"]["main"]["pairing"];
+  EXPECT_EQ(pairing["paired"], 18);
+  EXPECT_EQ(pairing["unpaired_left"], 2);
+  EXPECT_EQ(pairing["unpaired_right"], 2);
+  std::vector<json> events = read_events(dir / "log.jsonl");
+  ASSERT_EQ(count_events(events, "unpaired"), 4u) << read_file(dir / "log.jsonl");
+  std::multiset<std::pair<std::string, uint64_t>> frames;
+  for (const json& e : events)
+    if (e["event"] == "unpaired") {
+      EXPECT_EQ(e["pair"], "main");
+      EXPECT_EQ(e["reason"], "no partner within tolerance");
+      frames.insert({e["camera"].get<std::string>(), e["frame_id"].get<uint64_t>()});
+    }
+  EXPECT_EQ(frames, (std::multiset<std::pair<std::string, uint64_t>>{{"left", 505}, {"left", 509}, {"right", 905}, {"right", 909}}));
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back()["event"], "end");
+  EXPECT_EQ(events.back()["summary"]["pairs"]["main"]["written"], 18);
+}
+
 TEST(CaptureReplay, StopsAtTheFrameCountAndResumesAfterTheLastFrame) {
   TempDir dir;
   std::string rig = write_rig(dir, write_recording(dir, 20), 0);
@@ -149,7 +256,8 @@ TEST(CaptureReplay, SigintStopsCleanlyWithAClosedManifest) {
 TEST(CaptureReplay, AFullQueueDropsAndCountsPairsWithoutGapsInTheIds) {
   TempDir dir;
   std::string rig = write_rig(dir, write_recording(dir, 60, 320, 256), 0);
-  RunResult r = capture({rig, "--out", dir / "out", "--queue", "1", "--threads", "1", "--png_compression", "9"});
+  RunResult r = capture({rig, "--out", dir / "out", "--queue", "1", "--threads", "1", "--png_compression", "9",
+                         "--log-json", dir / "log.jsonl"});
   ASSERT_EQ(r.exit_code, 0) << r.describe();
   json result = read_json(dir / "out/capture.json")["result"];
   uint64_t written = result["pairs"]["main"]["written"], paired = result["pairs"]["main"]["pairing"]["paired"];
@@ -157,6 +265,15 @@ TEST(CaptureReplay, AFullQueueDropsAndCountsPairsWithoutGapsInTheIds) {
   EXPECT_EQ(paired, 60u);
   EXPECT_EQ(written + dropped, paired);
   expect_consistent(dir / "out/main", written);
+  // One event per dropped pair, naming both frames.
+  std::vector<json> events = read_events(dir / "log.jsonl");
+  EXPECT_EQ(count_events(events, "dropped", "queue full"), dropped);
+  EXPECT_EQ(count_events(events, "dropped"), dropped);
+  for (const json& e : events) {
+    if (e["event"] == "dropped") {
+      EXPECT_EQ(e["left"]["camera"], "left") << e.dump();
+    }
+  }
 }
 
 TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
@@ -171,7 +288,8 @@ TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
   // namespace (and the tmpfs) goes.
   std::string cmd = "unshare -m sh -c 'mount -t tmpfs -o size=16m tmpfs " + dir / "small" + " && " +
                     tool_path("noctua-capture") + " record " + rig + " --out " + dir / "small/out" +
-                    " --progress never --png_compression 1 --queue 500; echo $? > " + dir / "rc" + "; cp -r " + dir / "small/out" +
+                    " --progress never --png_compression 1 --queue 500 --log-json " + dir / "log.jsonl" +
+                    "; echo $? > " + dir / "rc" + "; cp -r " + dir / "small/out" +
                     " " + dir / "kept" + "' 2> " + dir / "stderr";
   if (geteuid() != 0) cmd.replace(0, 10, "unshare -rm");
   run_shell(cmd);
@@ -183,6 +301,24 @@ TEST(CaptureReplay, DiskFullStopsCleanlyKeepingEveryWholeFrame) {
   size_t written = summary["result"]["pairs"]["main"]["written"];
   EXPECT_GT(written, 3u);
   EXPECT_LT(written, 200u);
+  // Every pair is accounted for: written, or dropped for a reason, each one logged.
+  const json& q = summary["result"]["queue"];
+  uint64_t disk_full = q["dropped_disk_full"], discarded = q["discarded_after_write_error"];
+  EXPECT_GE(disk_full, 1u) << q.dump();
+  EXPECT_EQ(written + q["dropped_full"].get<uint64_t>() + disk_full + q["dropped_write_failed"].get<uint64_t>() + discarded,
+            summary["result"]["pairs"]["main"]["pairing"]["paired"].get<uint64_t>())
+      << summary["result"].dump(2);
+  std::vector<json> events = read_events(dir / "log.jsonl");
+  EXPECT_EQ(count_events(events, "dropped", "disk full"), disk_full);
+  EXPECT_EQ(count_events(events, "dropped", "discarded after write error"), discarded);
+  for (const json& e : events)
+    if (e["event"] == "dropped" && e["reason"] == "disk full") {
+      EXPECT_TRUE(contains(e["error"].get<std::string>(), "disk full")) << e.dump();
+      EXPECT_TRUE(e.contains("id")) << e.dump();
+    }
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back()["event"], "end");
+  EXPECT_EQ(events.back()["summary"]["stop_reason"], "disk full");
   expect_consistent(dir / "kept/main", written, false);
   for (const auto& f : list_dir(dir / "kept/main/raw/left"))
     if (f.size() > 4 && f.substr(f.size() - 4) == ".png") {

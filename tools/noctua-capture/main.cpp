@@ -151,8 +151,10 @@ int record(app::Tool& tool) {
   so.writers = tool.threads() > 0 ? tool.threads() : std::max(1u, std::thread::hardware_concurrency());
   install_signal_handlers();
   StatusLine status(tool.progress_mode());
+  // --log-json: every unpaired frame and dropped pair as it happens, then the summary.
   capture::SessionResult r = capture::run_session(cameras, pairs, rig.software_trigger_hz, so, g_stop,
-                                                  [&](const capture::SessionStatus& s) { status.show(s); });
+                                                  [&](const capture::SessionStatus& s) { status.show(s); },
+                                                  [&](const json& e) { tool.log().event(e); });
   status.finish();
 
   summary["complete"] = true;
@@ -167,9 +169,13 @@ int record(app::Tool& tool) {
   for (const auto& [name, p] : r.summary["pairs"].items())
     unpaired += p["pairing"]["unpaired_left"].get<uint64_t>() + p["pairing"]["unpaired_right"].get<uint64_t>() +
                 p["pairing"]["overflow"].get<uint64_t>();
+  const json& q = r.summary["queue"];
+  auto count = [&](const char* key) { return std::to_string(q[key].get<uint64_t>()); };
   tool.log().info("stopped (" + r.stop_reason + "): " + written + " pairs written to " + out + "; " +
-                  std::to_string(unpaired) + " frames unpaired, " +
-                  std::to_string(r.summary["queue"]["dropped_full"].get<uint64_t>()) + " pairs dropped (queue full)");
+                  std::to_string(unpaired) + " frames unpaired, pairs dropped: " + count("dropped_full") +
+                  " queue full, " + count("dropped_disk_full") + " disk full, " + count("dropped_write_failed") +
+                  " write failed, " + count("discarded_after_write_error") + " discarded after a write error");
+  tool.log().event({{"event", "end"}, {"summary", r.summary}});
   if (!r.error.empty())
     throw Error(ExitCode::kRuntime, r.error + " (stopped cleanly: " + written + " pairs written, manifests closed in " +
                                         out + ")");

@@ -39,7 +39,7 @@ TEST(BoundedQueue, DiscardEmptiesAndWakesConsumers) {
     }
   });
   q.try_push(1);
-  EXPECT_LE(q.discard(), 1u);
+  EXPECT_LE(q.discard().size(), 1u);
   consumer.join();  // returns: the queue is closed
   EXPECT_EQ(q.size(), 0u);
 }

@@ -135,6 +135,29 @@ TEST(FramePairing, ASilentCameraOverflowsThePendingBufferInsteadOfGrowingIt) {
   EXPECT_GT(p.stats().unpaired_left + p.stats().overflow, 40u);
 }
 
+TEST(FramePairing, EveryFrameCountedAsUnpairedIsHandedOutOnce) {
+  FramePairer p(2.0, false, 4);
+  // Right is silent for 10 left frames (overflow), then left frame 12 lacks a partner.
+  for (int i = 0; i < 10; ++i) p.push(Side::kLeft, frame("L", i, i * 33 * kMs));
+  for (int i = 10; i < 15; ++i) {
+    if (i != 12) p.push(Side::kLeft, frame("L", i, i * 33 * kMs));
+    p.push(Side::kRight, frame("R", i, i * 33 * kMs + (i == 12 ? 10 * kMs : 0)));
+  }
+  p.flush();
+  std::vector<UnpairedFrame> got = p.take_unpaired();
+  const PairingStats& s = p.stats();
+  ASSERT_EQ(got.size(), s.unpaired_left + s.unpaired_right + s.overflow);
+  size_t overflow = 0;
+  for (const UnpairedFrame& u : got) {
+    overflow += u.overflow;
+    EXPECT_EQ(u.camera, u.side == Side::kLeft ? "L" : "R");
+    EXPECT_EQ(u.device_ns, int64_t(u.frame_id) * 33 * kMs + (u.side == Side::kRight && u.frame_id == 12 ? 10 * kMs : 0));
+  }
+  EXPECT_EQ(overflow, s.overflow);
+  EXPECT_GT(s.overflow, 0u);
+  EXPECT_TRUE(p.take_unpaired().empty());
+}
+
 TEST(FramePairing, ADeviceClockResetStartsOverInsteadOfMispairing) {
   FramePairer p(2.0, false);
   p.push(Side::kLeft, frame("L", 0, 100 * kMs));
