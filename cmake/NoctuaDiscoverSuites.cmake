@@ -12,18 +12,19 @@ if(NOT status EQUAL 0)
   message(FATAL_ERROR "${TEST_EXECUTABLE} --gtest_list_tests failed (${status}): ${err}")
 endif()
 string(REPLACE "\n" ";" lines "${listing}")
-set(body "")
+# 900 s x NOCTUA_TEST_TIMEOUT_SCALE, computed when ctest reads this file.
+set(body "noctua_scaled_timeout(noctua_timeout 900)\n")
 foreach(line IN LISTS lines)
   # Suite lines start in column 0 and end with '.', optionally "  # TypeParam = ...".
   if(line MATCHES "^([^ #][^ ]*)\\.( +#.*)?$")
     set(suite "${CMAKE_MATCH_1}")
     string(APPEND body
       "add_test([=[${PREFIX}${suite}]=] [=[${TEST_EXECUTABLE}]=] [=[--gtest_filter=${suite}.*]=])\n"
-      "set_tests_properties([=[${PREFIX}${suite}]=] PROPERTIES TIMEOUT 900 LABELS [=[${LABELS}]=]"
+      "set_tests_properties([=[${PREFIX}${suite}]=] PROPERTIES TIMEOUT \${noctua_timeout} LABELS [=[${LABELS}]=]"
       " WORKING_DIRECTORY [=[${WORKING_DIRECTORY}]=])\n")
   endif()
 endforeach()
-if(body STREQUAL "")
+if(NOT body MATCHES "add_test")
   message(FATAL_ERROR "${TEST_EXECUTABLE}: no test suites listed")
 endif()
 file(WRITE "${OUT}.tmp" "${body}")

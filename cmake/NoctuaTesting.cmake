@@ -32,8 +32,33 @@ function(noctua_add_test name)
     BYPRODUCTS ${suites} VERBATIM)
   # Until the executable is built its suites are unknown: one failing entry says so.
   set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake")
+  # The suites' TIMEOUT is scaled when ctest runs (cmake/NoctuaTestTimeout.cmake).
   file(WRITE ${include_file}
+       "include(\"${CMAKE_SOURCE_DIR}/cmake/NoctuaTestTimeout.cmake\")\n"
        "if(EXISTS \"${suites}\")\n  include(\"${suites}\")\nelse()\n"
        "  add_test(${name}_NOT_BUILT ${name}_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include_file})
+endfunction()
+
+# noctua_add_script_test(NAME TIMEOUT SECONDS COMMAND cmd args... [PROPERTIES k v ...])
+# A test that is not a GoogleTest executable (a shell script), with its TIMEOUT
+# scaled by NOCTUA_TEST_TIMEOUT_SCALE when ctest runs, like every other test's:
+# it is declared in a file ctest includes rather than by add_test().
+function(noctua_add_script_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "COMMAND;PROPERTIES" ${ARGN})
+  set(args "")
+  foreach(a IN LISTS T_COMMAND)
+    string(APPEND args " [==[${a}]==]")
+  endforeach()
+  set(props "")
+  foreach(p IN LISTS T_PROPERTIES)
+    string(APPEND props " [==[${p}]==]")
+  endforeach()
+  set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake")
+  file(WRITE ${include_file}
+       "include(\"${CMAKE_SOURCE_DIR}/cmake/NoctuaTestTimeout.cmake\")\n"
+       "noctua_scaled_timeout(noctua_timeout ${T_TIMEOUT})\n"
+       "add_test([==[${name}]==]${args})\n"
+       "set_tests_properties([==[${name}]==] PROPERTIES TIMEOUT \${noctua_timeout}${props})\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include_file})
 endfunction()

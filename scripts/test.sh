@@ -6,6 +6,12 @@
 # runs, which the Release pass covers) and instruments the libraries and tools
 # but not the test sources (cmake/NoctuaSanitize.cmake), to keep CI well under
 # 30 minutes.
+# NOCTUA_TEST_TIMEOUT_SCALE (default 1; e.g. 3 on a machine shared with other
+# jobs) multiplies every test timeout: ctest's TIMEOUT, the CLI tests' per-process
+# limit (tests/cli/cli_helpers.hpp, which also extends it by itself, up to 3x,
+# while the load average exceeds the CPUs), the unit tests' per-test watchdog and
+# the waits of tests/cli/fanout_test.sh. A timed-out CLI child's failure gives its
+# CPU time and the load average: a hang, a loop and a starved child read apart.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"

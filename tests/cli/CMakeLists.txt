@@ -9,6 +9,9 @@ add_dependencies(cli_test noctua-disparity noctua-evaluate noctua-filter noctua-
 # The calibrate / rectify tests share the synthetic rig of the calib unit tests.
 target_include_directories(cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# The process runner of the CLI tests (timeouts, their scale and their reports).
+noctua_add_test(cli_helpers_test SOURCES cli_helpers_test.cpp LIBS cli_helpers noctua_io)
+target_compile_definitions(cli_helpers_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # noctua-rig has its own executable so that it builds and runs without the stereo tools.
 noctua_add_test(rig_cli_test SOURCES rig_cli_test.cpp LIBS cli_helpers noctua_io)
 add_dependencies(rig_cli_test noctua-rig)
@@ -90,8 +93,9 @@ target_compile_definitions(report_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BIN
 # byte-identical outputs in reproducible mode. A script test: it starts and always stops the
 # daemons. Exit 77 = skipped (not root, or the packages are missing). 40-50 s at load 3:
 # slow (the tools it runs are the pipeline test's).
-add_test(NAME fanout_cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools)
-set_tests_properties(fanout_cli_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS slow)
+noctua_add_script_test(fanout_cli_test TIMEOUT 300
+                       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools
+                       PROPERTIES SKIP_RETURN_CODE 77 LABELS slow)
 # scripts/pipeline.sh (issue 10) on a 4-frame lwir-road rendering: the whole preset three
 # times, a shard and a failing stage (about a minute on the loaded machine): slow.
 noctua_add_test(pipeline_cli_test SOURCES pipeline_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)

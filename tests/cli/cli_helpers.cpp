@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -39,9 +40,16 @@ constexpr long kMaxResidentBytes = 4096L << 20;
 constexpr long kMaxResidentBytes = 512L << 20;
 #endif
 
-// Resident bytes of every process in process group `pgrp`.
-long group_resident_bytes(pid_t pgrp) {
-  long total = 0, page = ::sysconf(_SC_PAGESIZE);
+struct GroupUsage {
+  long resident_bytes = 0;
+  double cpu_s = 0;  // user + system, with the children each process has reaped
+};
+
+// What every process in process group `pgrp` holds and has used.
+GroupUsage group_usage(pid_t pgrp) {
+  GroupUsage u;
+  const long page = ::sysconf(_SC_PAGESIZE);
+  const double tick = static_cast<double>(::sysconf(_SC_CLK_TCK));
   std::error_code ec;
   for (const auto& e : fs::directory_iterator("/proc", ec)) {
     std::string name = e.path().filename().string();
@@ -54,12 +62,42 @@ long group_resident_bytes(pid_t pgrp) {
     long ppid = 0, group = 0;
     rest >> state >> ppid >> group;
     if (group != pgrp) continue;
+    // Fields 6..13 of stat (session .. majflt), then utime stime cutime cstime.
+    long skip = 0, utime = 0, stime = 0, cutime = 0, cstime = 0;
+    for (int i = 0; i < 8; ++i) rest >> skip;
+    rest >> utime >> stime >> cutime >> cstime;
+    u.cpu_s += (utime + stime + cutime + cstime) / tick;
     std::istringstream statm(read_file("/proc/" + name + "/statm"));
     long size = 0, resident = 0;
     statm >> size >> resident;
-    total += resident * page;
+    u.resident_bytes += resident * page;
   }
-  return total;
+  return u;
+}
+
+double load_average() {
+  double load = 0;
+  std::istringstream(read_file("/proc/loadavg")) >> load;
+  return load;
+}
+
+// Why a child ran out of time, so that a loaded machine is told from a hang:
+// a hung child used no CPU, a starved one some while the load exceeded the CPUs.
+std::string timeout_report(double wall_s, double cpu_s) {
+  const double load = load_average();
+  const long cpus = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "; it used %.1f s of CPU in %.1f s; load average %.1f on %ld CPUs", cpu_s, wall_s,
+                load, cpus);
+  std::string why = buf;
+  // Even at load 15 on 2 CPUs a runnable child gets ~1/8 of a CPU; a blocked one gets none.
+  if (cpu_s < 0.02 * wall_s)
+    why += ": it waited without computing (a hang: a blocking read, a lock, a lost child)";
+  else if (load > cpus && cpu_s < 0.5 * wall_s)
+    why += ": it was starved on an overloaded machine (raise NOCTUA_TEST_TIMEOUT_SCALE)";
+  else
+    why += ": it computed all along (an endless loop, or far slower than it should be)";
+  return why;
 }
 
 [[noreturn]] void child_exec(const std::vector<std::string>& argv, const std::string& in, const std::string& out,
@@ -118,6 +156,19 @@ std::string RunResult::describe() const {
          "\n--- stdout:\n" + o + "\n--- stderr:\n" + err;
 }
 
+double timeout_scale() {
+  static const double scale = [] {
+    const char* v = std::getenv("NOCTUA_TEST_TIMEOUT_SCALE");
+    if (!v || !*v) return 1.0;
+    char* end = nullptr;
+    const double s = std::strtod(v, &end);
+    if (*end != '\0' || !(s > 0) || s > 1000)
+      throw std::runtime_error(std::string("NOCTUA_TEST_TIMEOUT_SCALE = ") + v + ": give a number in (0, 1000]");
+    return s;
+  }();
+  return scale;
+}
+
 std::string tool_path(const std::string& name) { return std::string(NOCTUA_TOOLS_DIR) + "/" + name; }
 
 RunResult run(const std::vector<std::string>& argv, const std::string& stdin_path, int timeout_s,
@@ -131,15 +182,30 @@ RunResult run(const std::vector<std::string>& argv, const std::string& stdin_pat
   RunResult r;
   int status = 0;
   ::setpgid(pid, pid);  // also here: whichever of parent and child runs first
-  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+  const auto started = std::chrono::steady_clock::now();
+  const double limit_s = timeout_s * timeout_scale();
+  double allowed_s = limit_s;
   for (int polls = 1;; ++polls) {
     pid_t w = ::waitpid(pid, &status, WNOHANG);
     if (w == pid) break;
     if (w < 0 && errno != EINTR) throw std::runtime_error("waitpid failed");
     std::string why;
-    if (std::chrono::steady_clock::now() > deadline)
-      why = "did not finish within " + std::to_string(timeout_s) + " s";
-    if (polls % 20 == 0 && group_resident_bytes(pid) > max_resident)
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (wall_s > allowed_s) {
+      const double cpu_s = group_usage(pid).cpu_s;
+      // A starved child on an overloaded machine gets up to three times its
+      // limit: load is not a failure of the tool. A hang still ends.
+      if (load_average() > std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)) && cpu_s < 0.5 * wall_s &&
+          allowed_s < 3 * limit_s) {
+        allowed_s += limit_s;
+        continue;
+      }
+      char limit[128];
+      std::snprintf(limit, sizeof limit, "%.0f s (%d s x NOCTUA_TEST_TIMEOUT_SCALE %g%s)", allowed_s, timeout_s,
+                    timeout_scale(), allowed_s > limit_s ? ", extended for the load" : "");
+      why = "did not finish within " + std::string(limit) + timeout_report(wall_s, cpu_s);
+    }
+    if (polls % 20 == 0 && group_usage(pid).resident_bytes > max_resident)
       why = "used more than " + std::to_string(max_resident >> 20) + " MiB of memory";
     if (!why.empty()) {
       ::kill(-pid, SIGKILL);

@@ -27,11 +27,23 @@ struct RunResult {
 // Absolute path of a tool built in this tree ("noctua-disparity").
 std::string tool_path(const std::string& name);
 
+// Test timeouts scale with the environment variable NOCTUA_TEST_TIMEOUT_SCALE
+// (default 1; e.g. 3 on a machine shared by other jobs): run()'s and
+// run_shell()'s timeout_s, the GUARDED unit tests' per-test watchdog, and every
+// ctest TIMEOUT (read when ctest runs, cmake/NoctuaTestTimeout.cmake). A value
+// that is not a number in (0, 1000] is an error, never silently 1.
+double timeout_scale();
+
 // Runs argv[0] (a path) with argv, stdin from `stdin_path` (default /dev/null),
 // stdout and stderr captured. The process runs in its own process group; the group
 // is killed with SIGKILL (and the test fails) when it is still running after
-// `timeout_s` or holds more than 512 MiB resident, so that a hang or a runaway
-// allocation fails one test instead of the suite or the machine.
+// `timeout_s` x timeout_scale() or holds more than 512 MiB resident, so that a hang
+// or a runaway allocation fails one test instead of the suite or the machine.
+// A loaded machine is not a failure: while the load average exceeds the CPUs
+// and the child has used less than half its wall time in CPU (it waited for a
+// CPU), the limit extends, up to three times. A timeout's message gives the
+// child's CPU time and the load average, and says which it looks like: a hang
+// (no CPU used), starvation on an overloaded machine, or a loop (CPU all along).
 // `max_resident_mib` > 0 replaces that cap for third-party programs (headless
 // chromium's processes together hold more than our tools ever should).
 RunResult run(const std::vector<std::string>& argv, const std::string& stdin_path = "/dev/null", int timeout_s = 120,

@@ -7,6 +7,10 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
 #include <gtest/gtest.h>
 
 namespace {
@@ -27,8 +31,24 @@ void on_alarm(int) {
   ::_exit(1);
 }
 
+// kWatchdogSeconds x NOCTUA_TEST_TIMEOUT_SCALE (tests/cli/cli_helpers.hpp).
+unsigned watchdog_seconds() {
+  static const unsigned seconds = [] {
+    const char* v = std::getenv("NOCTUA_TEST_TIMEOUT_SCALE");
+    if (!v || !*v) return kWatchdogSeconds;
+    char* end = nullptr;
+    const double scale = std::strtod(v, &end);
+    if (*end != '\0' || !(scale > 0) || scale > 1000) {
+      std::fprintf(stderr, "NOCTUA_TEST_TIMEOUT_SCALE = %s: give a number in (0, 1000]\n", v);
+      std::exit(2);
+    }
+    return static_cast<unsigned>(std::ceil(kWatchdogSeconds * scale));
+  }();
+  return seconds;
+}
+
 class Watchdog : public ::testing::EmptyTestEventListener {
-  void OnTestStart(const ::testing::TestInfo&) override { ::alarm(kWatchdogSeconds); }
+  void OnTestStart(const ::testing::TestInfo&) override { ::alarm(watchdog_seconds()); }
   void OnTestEnd(const ::testing::TestInfo&) override { ::alarm(0); }
 };
 
