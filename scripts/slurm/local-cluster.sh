@@ -1,28 +1,91 @@
 #!/usr/bin/env bash
 # A throw-away single-node Slurm cluster on loopback, for CI and for trying
 # scripts/slurm/ on one machine (Debian packages slurm-wlm and munge; run as root).
-#   local-cluster.sh start DIR   writes DIR/slurm.conf and a munge key, starts munged,
-#                                slurmctld and slurmd, waits until the node is idle
-#   local-cluster.sh stop DIR    stops the daemons started from DIR (their pid files)
+#   local-cluster.sh start DIR [OWNER_PID]
+#                                writes DIR/slurm.conf and a munge key, starts munged,
+#                                slurmctld and slurmd, waits until the node is idle;
+#                                with OWNER_PID, a watcher stops the cluster once that
+#                                process is gone (even SIGKILLed, when no trap runs)
+#   local-cluster.sh stop DIR    stops what was started from DIR (its pid files)
 # Everything (config, key, sockets, state, spool, logs) lives in DIR; nothing under
 # /etc or /run is touched. Clients need SLURM_CONF=DIR/slurm.conf. The ports are
 # free ones picked at start, so a cluster of another checkout does not collide.
+# The daemons run in one process group of their own (DIR/cluster.pgid), which stop
+# ends as a whole, so that job steps (slurmstepd) go with them. A pid or group from
+# a file is only signalled while it is still the process that file names (a reused
+# pid is left alone). Waits scale with NOCTUA_TEST_TIMEOUT_SCALE (default 1).
 set -euo pipefail
-usage() { echo "usage: $0 start|stop DIR" >&2; exit 2; }
-[ $# -eq 2 ] || usage
+usage() { echo "usage: $0 start DIR [OWNER_PID] | stop DIR" >&2; exit 2; }
+[ $# -ge 2 ] || usage
 action="$1" dir="$2"
 
+scaled() { awk -v n="$1" -v s="${NOCTUA_TEST_TIMEOUT_SCALE:-1}" 'BEGIN { n *= s; printf "%d", n == int(n) ? n : int(n) + 1 }'; }
+
+# Field 22 of /proc/PID/stat (the start time in ticks since boot): a pid and its
+# start time name one process for good.
+start_time() {
+  local s
+  s="$(cat "/proc/$1/stat" 2>/dev/null)" || return 1
+  s="${s##*) }"
+  # shellcheck disable=SC2086
+  set -- $s
+  echo "${20}"
+}
+pgrp_of() {
+  local s
+  s="$(cat "/proc/$1/stat" 2>/dev/null)" || return 1
+  s="${s##*) }"
+  # shellcheck disable=SC2086
+  set -- $s
+  echo "$3"
+}
+# PID is the process DIR/NAME.pid was written for: same start time (DIR/NAME.start).
+is_ours() {
+  local d="$1" name="$2" pid="$3"
+  [ -f "$d/$name.start" ] && [ "$(start_time "$pid" || true)" = "$(cat "$d/$name.start")" ]
+}
+record() {  # record DIR NAME PID: pid file and start time
+  echo "$3" > "$1/$2.pid"
+  start_time "$3" > "$1/$2.start" || true
+}
+
 stop() {
-  local d="$1" name pid
+  local d="$1" name pid pgid=""
+  [ -f "$d/cluster.pgid" ] && pgid="$(cat "$d/cluster.pgid")"
+  # The group is ours while one of its recorded daemons is alive in it; the caller's
+  # own group (start failing half-way) is left to the per-daemon kills below.
+  local group_alive=""
   for name in slurmd slurmctld munged; do
     [ -f "$d/$name.pid" ] || continue
     pid="$(cat "$d/$name.pid")"
-    if kill "$pid" 2>/dev/null; then
-      for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    if [ -n "$pgid" ] && is_ours "$d" "$name" "$pid" && [ "$(pgrp_of "$pid" || true)" = "$pgid" ]; then
+      group_alive=1
+    fi
+  done
+  if [ -n "$group_alive" ] && [ "$pgid" != "$(pgrp_of $$)" ]; then
+    kill -TERM -- "-$pgid" 2>/dev/null || true
+    for _ in $(seq "$(scaled 50)"); do kill -0 -- "-$pgid" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL -- "-$pgid" 2>/dev/null || true
+  fi
+  for name in slurmd slurmctld munged watcher; do
+    [ -f "$d/$name.pid" ] || continue
+    pid="$(cat "$d/$name.pid")"
+    if is_ours "$d" "$name" "$pid" && [ "$pid" != "$$" ] && kill "$pid" 2>/dev/null; then
+      for _ in $(seq "$(scaled 50)"); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
       kill -9 "$pid" 2>/dev/null || true
     fi
-    rm -f "$d/$name.pid"
+    rm -f "$d/$name.pid" "$d/$name.start"
   done
+  rm -f "$d/cluster.pgid"
+}
+
+# The watcher (own session, so that stopping the group does not end it half-way):
+# polls the owner and stops the cluster once the owner is gone.
+watch() {
+  local d="$1" owner="$2" owner_start="$3"
+  while [ "$(start_time "$owner" || true)" = "$owner_start" ]; do sleep 1; done
+  rm -f "$d/watcher.pid" "$d/watcher.start"
+  stop "$d"
 }
 
 free_port() {  # a TCP port nobody listens on, above $1
@@ -33,9 +96,13 @@ free_port() {  # a TCP port nobody listens on, above $1
 
 case "$action" in
   stop) stop "$dir"; exit 0 ;;
+  watch) watch "$dir" "$3" "$4"; exit 0 ;;
   start) ;;
   *) usage ;;
 esac
+owner="${3:-}"
+# The daemons started below inherit this script's process group: make it a new one.
+if [ "$(pgrp_of $$)" != "$$" ]; then exec setsid -w bash "$0" "$@"; fi
 
 [ "$(id -u)" -eq 0 ] || { echo "local-cluster: needs root (SlurmUser=root)" >&2; exit 2; }
 for c in munged mungekey slurmctld slurmd sinfo ss; do
@@ -89,24 +156,30 @@ export SLURM_CONF="$dir/slurm.conf"
 
 # Failing half-way must not leave daemons behind.
 trap 'stop "$dir"' ERR
+echo $$ > "$dir/cluster.pgid"
+if [ -n "$owner" ]; then
+  owner_start="$(start_time "$owner")" || { echo "local-cluster: owner pid $owner is not running" >&2; false; }
+  setsid bash "$0" watch "$dir" "$owner" "$owner_start" > /dev/null 2>&1 < /dev/null &
+  record "$dir" watcher $!
+fi
 munged --force --foreground --socket "$dir/munge/munge.socket" --key-file "$dir/munge/munge.key" \
   --pid-file "$dir/munge/munged.daemon.pid" --log-file "$dir/munged.log" --seed-file "$dir/munge/seed" \
   > "$dir/munged.out" 2>&1 &
-echo $! > "$dir/munged.pid"
-for _ in $(seq 50); do [ -S "$dir/munge/munge.socket" ] && break; sleep 0.1; done
+record "$dir" munged $!
+for _ in $(seq "$(scaled 50)"); do [ -S "$dir/munge/munge.socket" ] && break; sleep 0.1; done
 [ -S "$dir/munge/munge.socket" ] || { echo "local-cluster: munged did not start ($dir/munged.log)" >&2; false; }
 slurmctld -D -i > "$dir/slurmctld.out" 2>&1 &
-echo $! > "$dir/slurmctld.pid"
+record "$dir" slurmctld $!
 slurmd -D -N localhost > "$dir/slurmd.out" 2>&1 &
-echo $! > "$dir/slurmd.pid"
+record "$dir" slurmd $!
 state=""
-for _ in $(seq 120); do
+for _ in $(seq "$(scaled 120)"); do
   state="$(sinfo -h -N -n localhost -o %T 2>/dev/null || true)"
   [ "$state" = "idle" ] && break
   sleep 0.25
 done
 if [ "$state" != "idle" ]; then
-  echo "local-cluster: node not idle after 30 s (state '$state'); logs in $dir" >&2
+  echo "local-cluster: node not idle after $(scaled 30) s (state '$state'); logs in $dir" >&2
   tail -n 5 "$dir/slurmctld.log" "$dir/slurmd.log" >&2 || true
   false
 fi

@@ -96,6 +96,11 @@ target_compile_definitions(report_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BIN
 noctua_add_script_test(fanout_cli_test TIMEOUT 300
                        COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools
                        PROPERTIES SKIP_RETURN_CODE 77 LABELS slow)
+# fanout_test.sh killed part-way (SIGTERM, SIGKILL of its tree, SIGKILL with the cluster's
+# watcher gone) leaves no daemon and no work directory. Three cluster starts: ~30 s.
+noctua_add_script_test(fanout_cleanup_cli_test TIMEOUT 240
+                       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_cleanup_test.sh ${CMAKE_BINARY_DIR}/tools
+                       PROPERTIES SKIP_RETURN_CODE 77 LABELS slow)
 # scripts/pipeline.sh (issue 10) on a 4-frame lwir-road rendering: the whole preset three
 # times, a shard and a failing stage (about a minute on the loaded machine): slow.
 noctua_add_test(pipeline_cli_test SOURCES pipeline_cli_test.cpp LIBS cli_helpers noctua_io LABELS slow)
