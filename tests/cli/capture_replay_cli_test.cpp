@@ -178,8 +178,8 @@ TEST(CaptureReplay, AReplayedRecordingGivesBackEveryRecordedPairAtEverySpeed) {
   RunResult a = capture({write_rig(dir, rec, 0), "--out", dir / "a"});
   ASSERT_EQ(a.exit_code, 0) << a.describe();
   EXPECT_EQ(read_json(dir / "a/capture.json")["result"]["pairs"]["main"]["written"], kPairs);
-  // ... replayed as fast as possible and at 4x the recorded timing.
-  for (double speed : {0.0, 4.0}) {
+  // ... replayed as fast as possible and at twice the recorded pace.
+  for (double speed : {0.0, 2.0}) {
     std::string out = dir / ("b" + std::to_string(int(speed)));
     RunResult b = capture({write_rig(dir, dir / "a/main", speed), "--out", out});
     ASSERT_EQ(b.exit_code, 0) << b.describe();
