@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "capture_compare.hpp"
 #include "cli_helpers.hpp"
 #include "fake_gv_cameras.hpp"
 #include "io/image_io.hpp"
@@ -117,6 +118,19 @@ TEST_F(CaptureAravis, RecordsAHundredPairsThatRectifyAndDisparityTakeAsTheyAre) 
   EXPECT_EQ(summary["result"]["queue"]["dropped_full"], 0);
   EXPECT_EQ(summary["result"]["cameras"]["left"]["settings"]["pixel_format"], "Mono8");
   EXPECT_EQ(manifest["capture"]["complete"], true);
+
+  // Replayed with the same pairing (tolerance, clock), the recording comes back
+  // pair for pair, however far apart the two cameras' first frames were.
+  json cam = {{"backend", "replay"}, {"sequence", dir / "out/main"}, {"speed", 0}};
+  json left = cam, right = cam;
+  left["name"] = "left", left["role"] = "left", right["name"] = "right", right["role"] = "right";
+  json replay_rig = {{"version", 1},
+                     {"cameras", {left, right}},
+                     {"pairs", {{{"name", "main"}, {"left", "left"}, {"right", "right"}, {"tolerance_ms", kToleranceMs}}}}};
+  write_file(dir / "replay.json", replay_rig.dump(2));
+  RunResult replay = run_tool("noctua-capture", {"record", dir / "replay.json", "--out", dir / "replayed", "--progress", "never"});
+  ASSERT_EQ(replay.exit_code, 0) << replay.describe();
+  expect_same_pairs(dir / "out/main", dir / "replayed/main");
 
   // The recording is a sequence every tool reads: rectify, then disparity.
   write_file(dir / "calib.json", calib::calibration_to_json(calib::synth::truth_rig()).dump(2));

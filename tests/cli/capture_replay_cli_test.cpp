@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "capture_compare.hpp"
 #include "cli_helpers.hpp"
 #include "io/image_io.hpp"
 #include "io/manifest.hpp"
@@ -143,29 +144,6 @@ TEST(CaptureReplay, RecordsEveryPairBitExactWithSidecarsAndManifest) {
   EXPECT_EQ(summary["result"]["stop_reason"], "end of replay");
   EXPECT_EQ(summary["result"]["pairs"]["main"]["written"], 12);
   EXPECT_EQ(summary["result"]["pairs"]["main"]["pairing"]["unpaired_left"], 0);
-}
-
-// Pair for pair: ids, device counters, both stamps (as skew and as time since
-// the first frame: a replay stamps from its own start) and pixels.
-void expect_same_pairs(const std::string& recorded_dir, const std::string& replayed_dir) {
-  json a = read_json(recorded_dir + "/manifest.json"), b = read_json(replayed_dir + "/manifest.json");
-  ASSERT_EQ(b["frames"].size(), a["frames"].size()) << replayed_dir;
-  io::Sequence sa = io::read_manifest(recorded_dir + "/manifest.json"), sb = io::read_manifest(replayed_dir + "/manifest.json");
-  auto ns = [](const json& f, const char* key) { return f[key].get<int64_t>(); };
-  const json &a0 = a["frames"][0], &b0 = b["frames"][0];
-  for (size_t i = 0; i < a["frames"].size(); ++i) {
-    const json &fa = a["frames"][i], &fb = b["frames"][i];
-    EXPECT_EQ(fb["id"], fa["id"]) << i;
-    EXPECT_EQ(fb["left_frame_id"], fa["left_frame_id"]) << i;
-    EXPECT_EQ(fb["right_frame_id"], fa["right_frame_id"]) << i;
-    for (const char* clock : {"device", "host"}) {
-      const std::string l = std::string("left_") + clock + "_ns", r = std::string("right_") + clock + "_ns";
-      EXPECT_EQ(ns(fb, r.c_str()) - ns(fb, l.c_str()), ns(fa, r.c_str()) - ns(fa, l.c_str())) << clock << " skew, pair " << i;
-      EXPECT_EQ(ns(fb, l.c_str()) - ns(b0, l.c_str()), ns(fa, l.c_str()) - ns(a0, l.c_str())) << clock << " time, pair " << i;
-    }
-    EXPECT_EQ(cv::norm(io::read_image(sa.frames[i].left), io::read_image(sb.frames[i].left), cv::NORM_INF), 0) << i;
-    EXPECT_EQ(cv::norm(io::read_image(sa.frames[i].right), io::read_image(sb.frames[i].right), cv::NORM_INF), 0) << i;
-  }
 }
 
 TEST(CaptureReplay, AReplayedRecordingGivesBackEveryRecordedPairAtEverySpeed) {
