@@ -11,7 +11,8 @@
 # /etc or /run is touched. Clients need SLURM_CONF=DIR/slurm.conf. The ports are
 # free ones picked at start, so a cluster of another checkout does not collide.
 # The daemons run in one process group of their own (DIR/cluster.pgid), which stop
-# ends as a whole, so that job steps (slurmstepd) go with them. A pid or group from
+# ends as a whole; then the sessions of the job steps (slurmstepd and the tasks it
+# runs, found by the cluster's SLURM_CONF in their environment). A pid or group from
 # a file is only signalled while it is still the process that file names (a reused
 # pid is left alone). Waits scale with NOCTUA_TEST_TIMEOUT_SCALE (default 1).
 set -euo pipefail
@@ -39,6 +40,32 @@ pgrp_of() {
   set -- $s
   echo "$3"
 }
+# Sessions of the job steps of the cluster in DIR: slurmstepd runs each step in
+# a session of its own, outside the daemons' group, with the cluster's SLURM_CONF
+# (inherited from slurmd) in its environment.
+step_sessions() {
+  local d="$1" p s
+  for p in /proc/[0-9]*; do
+    [ "$(cat "$p/comm" 2>/dev/null)" = slurmstepd ] || continue
+    tr '\0' '\n' < "$p/environ" 2>/dev/null | grep -qxF "SLURM_CONF=$d/slurm.conf" || continue
+    s="$(cat "$p/stat" 2>/dev/null)" || continue
+    s="${s##*) }"
+    # shellcheck disable=SC2086
+    set -- $s
+    echo "$4"
+  done | sort -u
+}
+signal_session() {  # signal_session SIGNAL SID: every process of session SID
+  local sig="$1" sid="$2" p s
+  for p in /proc/[0-9]*; do
+    s="$(cat "$p/stat" 2>/dev/null)" || continue
+    s="${s##*) }"
+    # shellcheck disable=SC2086
+    set -- $s
+    if [ "$4" = "$sid" ]; then kill "-$sig" "${p#/proc/}" 2>/dev/null || true; fi
+  done
+}
+
 # PID is the process DIR/NAME.pid was written for: same start time (DIR/NAME.start).
 is_ours() {
   local d="$1" name="$2" pid="$3"
@@ -77,6 +104,14 @@ stop() {
     rm -f "$d/$name.pid" "$d/$name.start"
   done
   rm -f "$d/cluster.pgid"
+  # Job steps outlive slurmd: their sessions go last, once nothing starts new ones.
+  local sid sessions
+  sessions="$(step_sessions "$d")"
+  if [ -n "$sessions" ]; then
+    for sid in $sessions; do signal_session TERM "$sid"; done
+    sleep 1
+    for sid in $sessions; do signal_session KILL "$sid"; done
+  fi
 }
 
 # The watcher (own session, so that stopping the group does not end it half-way):

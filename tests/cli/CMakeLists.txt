@@ -97,7 +97,8 @@ noctua_add_script_test(fanout_cli_test TIMEOUT 300
                        COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_test.sh ${CMAKE_BINARY_DIR}/tools
                        PROPERTIES SKIP_RETURN_CODE 77 LABELS slow)
 # fanout_test.sh killed part-way (SIGTERM, SIGKILL of its tree, SIGKILL with the cluster's
-# watcher gone) leaves no daemon and no work directory. Three cluster starts: ~30 s.
+# watcher gone; a batch job running) leaves no daemon, job or work directory. Three cluster
+# starts: 25-90 s.
 noctua_add_script_test(fanout_cleanup_cli_test TIMEOUT 240
                        COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fanout_cleanup_test.sh ${CMAKE_BINARY_DIR}/tools
                        PROPERTIES SKIP_RETURN_CODE 77 LABELS slow)

@@ -2,6 +2,7 @@
 # fanout_test.sh killed part-way, once its Slurm cluster is up, leaves no daemon
 # (munged, slurmctld, slurmd, the cluster's watcher) and no work directory:
 #  1. SIGTERM (ctest's timeout, `timeout`): its trap cleans up, exit 143;
+#     a batch job running on the cluster (slurmstepd and its task) goes too;
 #  2. SIGKILL of its whole process tree (no trap runs): the watcher stops the cluster;
 #  3. SIGKILL with the watcher killed first: the next run reaps the leftovers (by
 #     the pid files of its registered work directory; `--reap-only` here).
@@ -52,6 +53,15 @@ start_run() {
   for p in $daemons; do alive "$p" || fail "daemon $p not running after start"; done
 }
 
+# A batch job running on the cluster (its task's pid appended to daemons): job
+# steps run outside the daemons' process group and must go too.
+start_job() {
+  SLURM_CONF="$cl/slurm.conf" sbatch -o /dev/null --wrap "echo \$\$ > $cl/job.pid; exec sleep 300" > /dev/null
+  for _ in $(seq "$(scaled 300)"); do [ -s "$cl/job.pid" ] && break; sleep 0.1; done
+  [ -s "$cl/job.pid" ] || fail "the test job did not start in $(scaled 30) s"
+  daemons="$daemons $(cat "$cl/job.pid")"
+}
+
 # Ends fanout_test.sh and every process of its tree, as ctest's timeout does, with SIGKILL.
 kill_tree() {
   local body
@@ -71,8 +81,9 @@ expect_gone() {  # expect_gone WHAT PIDS...
   true
 }
 
-echo "== 1. SIGTERM once the cluster is up" >&2
+echo "== 1. SIGTERM once the cluster is up and runs a job" >&2
 start_run
+start_job
 work="$(dirname "$cl")"
 kill -TERM "$run"
 code=0
@@ -94,8 +105,9 @@ bash "$here/fanout_test.sh" --reap-only "$tools"
 [ ! -e "$work" ] || fail "SIGKILL: --reap-only left $work"
 echo "SIGKILL: the watcher stopped every daemon; the next run removed the work directory" >&2
 
-echo "== 3. SIGKILL with the watcher gone too: the next run stops the cluster" >&2
+echo "== 3. SIGKILL with the watcher gone too: the next run stops the cluster and its job" >&2
 start_run
+start_job
 work="$(dirname "$cl")"
 kill -KILL "$(cat "$cl/watcher.pid")"
 kill_tree
