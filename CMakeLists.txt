@@ -13,6 +13,12 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # -DNOCTUA_SANITIZE=address,undefined builds the libraries and tools instrumented
 # and links everything with the runtime (cmake/NoctuaSanitize.cmake).
 set(NOCTUA_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
+# -DNOCTUA_FUZZ=ON (scripts/fuzz.sh): only the libFuzzer targets of tests/fuzz and
+# the libraries they link, built with clang under ASan+UBSan (cmake/NoctuaFuzz.cmake).
+option(NOCTUA_FUZZ "Build only the libFuzzer targets (tests/fuzz); needs clang" OFF)
+if(NOCTUA_FUZZ AND NOT NOCTUA_SANITIZE)
+  set(NOCTUA_SANITIZE address,undefined)
+endif()
 if(NOCTUA_SANITIZE)
   add_link_options(-fsanitize=${NOCTUA_SANITIZE})
   # For code that must know it runs under a sanitizer but is not instrumented itself.
@@ -36,6 +42,17 @@ include(NoctuaSanitize)
 
 enable_testing()
 include(NoctuaTesting)
+
+# The fuzz build stops here: the libraries its targets link, and the targets.
+if(NOCTUA_FUZZ)
+  include(NoctuaFuzz)
+  foreach(area core io viz rig calib app)
+    add_subdirectory(lib/${area})
+  endforeach()
+  add_subdirectory(tests/fuzz)
+  noctua_apply_sanitizers()
+  return()
+endif()
 
 # Library areas, bottom-up: a lower area never links a higher one.
 add_subdirectory(lib/core)

@@ -31,6 +31,10 @@ PACKAGES=(
   slurm-wlm                # slurmctld + slurmd + sbatch: the test's single-node cluster on loopback
   munge                    # Slurm's authentication daemon (munged, mungekey)
   jq                       # JSON in scripts/pipeline.sh and the fan-out scripts (presets, run.json)
+  # issue 20 fuzzing (scripts/fuzz.sh, tests/fuzz): libFuzzer comes with clang
+  clang-14                 # clang++-14: the fuzz build
+  libclang-rt-14-dev       # libFuzzer and the ASan/UBSan runtimes for clang
+  llvm-14                  # llvm-symbolizer-14: symbolised sanitizer reports
 )
 
 missing=()

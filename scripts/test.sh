@@ -41,3 +41,7 @@ echo "== Sanitizer build (address,undefined) and tests" >&2
 NOCTUA_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DNOCTUA_SANITIZE=address,undefined \
   -DNOCTUA_SANITIZE_OMIT=null,alignment -DNOCTUA_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_ctest build-asan -LE slow
+
+echo "== Fuzzing (libFuzzer under ASan+UBSan, 20 s per target; tests/fuzz)" >&2
+# Last: a finding fails the run after every test result above is in.
+scripts/fuzz.sh 20

@@ -1,0 +1,7 @@
+// Calibration import: OpenCV YAML (stereo_calib intrinsics.yml / extrinsics.yml) (calib_import.hpp).
+#include "calib_import.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  noctua::fuzz::import_calibration(noctua::fuzz::CalibFormat::kOpenCvYaml, noctua::fuzz::as_text(data, size));
+  return 0;
+}
