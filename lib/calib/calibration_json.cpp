@@ -1,6 +1,8 @@
 #include "calib/calibration_json.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -62,6 +64,11 @@ void check_camera(const CameraIntrinsics& c, const std::string& source, const st
   for (auto [key, v] : {std::pair<const char*, double>{"fx", c.fx}, {"fy", c.fy}})
     if (!(v > 0) || !std::isfinite(v)) bad(key, v, "focal length must be > 0 px");
   if (c.size.width < 1 || c.size.height < 1) bad("width", c.size.width, "image size must be positive");
+  // OpenCV counts pixels in int: rectifying a larger image overflows (cv::Size::area).
+  if (c.size.width > 100000 || c.size.height > 100000 ||
+      static_cast<int64_t>(c.size.width) * c.size.height > std::numeric_limits<int>::max())
+    throw_usage("", source, where + ".size", std::to_string(c.size.width) + "x" + std::to_string(c.size.height),
+                "image size must be at most 100000 px a side and 2^31 - 1 px in all");
   if (!(c.cx >= 0 && c.cx <= c.size.width))
     bad("cx", c.cx, "principal point outside the " + std::to_string(c.size.width) + "x" +
                         std::to_string(c.size.height) + " image (wrong image size?)");

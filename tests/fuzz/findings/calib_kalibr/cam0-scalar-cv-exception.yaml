@@ -1,0 +1,2 @@
+cam0:
+  camera_model∆ﬂomni
