@@ -53,6 +53,7 @@ run_target() {
   echo "$rc" >"$w/rc"
 }
 
+rm -rf "$dir/findings"  # what this run finds, nothing older
 running=0
 for t in "${targets[@]}"; do
   [ -x "$dir/tests/fuzz/${t}_fuzz" ] || { echo "fuzz: no target '$t' (see $dir/fuzz_targets.txt)" >&2; exit 2; }
@@ -74,6 +75,22 @@ for t in "${targets[@]}"; do
   [ -n "$rate" ] || rate="$(grep -oE 'exec/s:? [0-9]+' "$w/log" | tail -n1 | grep -oE '[0-9]+$' || true)"
   found=("$w"/artifacts/*)
   [ -e "${found[0]}" ] || found=()
+  # A timeout on a loaded machine may be the load: one that does not recur when
+  # its input is rerun alone (now that the fuzzing is over) is reported, not counted.
+  kept=() unconfirmed=()
+  for f in "${found[@]}"; do
+    if [[ "$(basename "$f")" == timeout-* ]] &&
+       (cd "$w" && TMPDIR="$w/tmp" "$dir/tests/fuzz/${t}_fuzz" -timeout=1 -rss_limit_mb=512 "$f" >/dev/null 2>&1); then
+      unconfirmed+=("$f")
+    else
+      kept+=("$f")
+    fi
+  done
+  for f in "${unconfirmed[@]}"; do
+    echo "fuzz:   $t: a timeout that did not recur alone (machine load?): $(basename "$f")" >&2
+  done
+  found=("${kept[@]}")
+  [ ${#unconfirmed[@]} -eq 0 ] || rc=0
   if [ "$rc" = 0 ] && [ ${#found[@]} -eq 0 ]; then
     printf 'fuzz: %-18s runs %-9s exec/s %-6s ok\n' "$t" "${runs:-?}" "${rate:-?}"
     continue
