@@ -5,7 +5,7 @@
 # The sanitizer pass leaves out tests labelled "slow" (whole-dataset regression
 # runs, which the Release pass covers) and instruments the libraries and tools
 # but not the test sources (cmake/NoctuaSanitize.cmake), to keep CI well under
-# 30 minutes.
+# 30 minutes. Last, every libFuzzer target runs for 20 s (scripts/fuzz.sh, tests/fuzz).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
