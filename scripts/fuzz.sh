@@ -36,6 +36,7 @@ base=/dev/shm
 [ -w "$base" ] || base="$dir"
 scratch="$(mktemp -d "$base/noctua-fuzz.XXXXXX")"
 trap 'rm -rf "$scratch"' EXIT
+trap 'exit 130' INT TERM  # so that the EXIT trap cleans up after a kill too
 
 symbolizer="$(command -v llvm-symbolizer-14 || command -v llvm-symbolizer || true)"
 export ASAN_SYMBOLIZER_PATH="$symbolizer" ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=0"
