@@ -5,7 +5,7 @@
 # The sanitizer pass leaves out tests labelled "slow" (whole-dataset regression
 # runs, which the Release pass covers) and instruments the libraries and tools
 # but not the test sources (cmake/NoctuaSanitize.cmake), to keep CI well under
-# 30 minutes.
+# 30 minutes. Last, every libFuzzer target runs for 20 s (scripts/fuzz.sh, tests/fuzz).
 # NOCTUA_TEST_TIMEOUT_SCALE (default 1; e.g. 3 on a machine shared with other
 # jobs) multiplies every test timeout: ctest's TIMEOUT, the CLI tests' per-process
 # limit (tests/cli/cli_helpers.hpp, which also extends it by itself, up to 3x,
@@ -47,3 +47,7 @@ echo "== Sanitizer build (address,undefined) and tests" >&2
 NOCTUA_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DNOCTUA_SANITIZE=address,undefined \
   -DNOCTUA_SANITIZE_OMIT=null,alignment -DNOCTUA_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 run_ctest build-asan -LE slow
+
+echo "== Fuzzing (libFuzzer under ASan+UBSan, 20 s per target; tests/fuzz)" >&2
+# Last: a finding fails the run after every test result above is in.
+scripts/fuzz.sh 20
