@@ -64,7 +64,9 @@ std::vector<std::string> gnu_spellings(int argc, char** argv, const std::vector<
 
 Tool::Tool(std::string name, std::string summary) : name_(std::move(name)), summary_(std::move(summary)) {
   using T = OptionType;
-  options_.declare(run_spec("threads", T::kInt, 0, "", "Worker threads (0 = all cores); results do not depend on it"));
+  OptionSpec threads = run_spec("threads", T::kInt, 0, "", "Worker threads (0 = all cores); results do not depend on it");
+  threads.min = 0, threads.max = 1024;  // a pool of 70000 threads exhausts the process before the summary
+  options_.declare(threads);
   options_.declare(run_spec("progress", T::kString, "auto", "", "Progress bar on stderr (auto: when it is a terminal)",
                             {"auto", "always", "never"}));
   options_.declare(run_spec("log-level", T::kString, "info", "", "Least severe message shown on stderr",
@@ -174,8 +176,6 @@ std::optional<int> Tool::parse(int argc, char** argv) {
   std::vector<std::string> v = options_.violations();
   if (!parse_shard(options_.get_string("shard")))
     v.push_back("shard = " + options_.get_string("shard") + ": expected K/N with 0 <= K < N");
-  if (options_.get_int("threads") < 0)
-    v.push_back("threads = " + std::to_string(options_.get_int("threads")) + ": must be >= 0");
   for (const auto& check : validators_)
     for (auto& m : check(options_)) v.push_back(std::move(m));
   try {

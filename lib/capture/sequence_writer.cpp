@@ -204,7 +204,11 @@ void SequenceWriter::open_resume() {
         ++resume_.cut_lines;
         break;
       }
-      json j = json::parse(text.begin() + start, text.begin() + end, nullptr, false);
+      json j;
+      try {
+        j = io::parse_json(text.substr(start, end - start), journal_path_);
+      } catch (const Error&) {  // a corrupt line counts as cut; the frame is re-listed from disk
+      }
       if (j.is_object() && j.contains("id") && j["id"].is_string() && is_frame_id(j["id"].get<std::string>())) {
         const std::string id = j["id"].get<std::string>();
         listed[id] = std::move(j);

@@ -2,6 +2,7 @@
 // One error type for the whole toolkit. Its message always names the stage and,
 // where they apply, the file, the key and the offending value, so that a user sees
 // one line that says what to fix. Tools map Error::code() to the process exit code.
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,8 +26,20 @@ class Error : public std::runtime_error {
   ExitCode code_;
 };
 
+// Values longer than this are cut (with "... (N bytes)") wherever a message prints
+// one: a hostile file must not turn one error line into megabytes of stderr.
+inline constexpr size_t kMaxShownValue = 200;
+std::string shorten_value(const std::string& value);
+
+// JSON (every sidecar, manifest and log) holds UTF-8 only: names that are not
+// valid UTF-8 are refused where they enter, and shown with escape_bytes.
+bool is_utf8(const std::string& s);
+// `s` with control bytes and bytes that are not part of valid UTF-8 as \xHH.
+std::string escape_bytes(const std::string& s);
+
 // Builders that keep message shapes uniform:
-//   "<stage>: <file>: <key> = <value>: <what>"  (empty parts are left out)
+//   "<stage>: <file>: <key> = <value>: <what>"  (empty parts are left out; the
+//   value is shortened as above)
 std::string format_message(const std::string& stage, const std::string& file,
                            const std::string& key, const std::string& value,
                            const std::string& what);

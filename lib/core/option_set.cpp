@@ -1,7 +1,9 @@
 #include "core/option_set.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -33,7 +35,34 @@ bool type_matches(OptionType t, const json& v) {
   return false;
 }
 
-std::string show(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+std::string show(const json& v) { return shorten_value(v.is_string() ? v.get<std::string>() : v.dump()); }
+
+bool fits_int(const json& v) {
+  if (v.is_number_unsigned()) return v.get<unsigned long long>() <= static_cast<unsigned long long>(INT_MAX);
+  return v.is_number_integer() && v.get<long long>() >= INT_MIN && v.get<long long>() <= INT_MAX;
+}
+
+// "must be in [a, b]" when a number is outside the option's declared range, or
+// "must be a finite number"; nullopt when it is inside (or not a number).
+std::optional<std::string> out_of_range(const OptionSpec& spec, const json& v) {
+  if (!v.is_number() || spec.type == OptionType::kBool) return std::nullopt;
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) return std::string("must be a finite number");
+  double lo = spec.min.value_or(-std::numeric_limits<double>::infinity());
+  double hi = spec.max.value_or(std::numeric_limits<double>::infinity());
+  if (spec.type == OptionType::kInt) lo = std::max<double>(lo, INT_MIN), hi = std::min<double>(hi, INT_MAX);
+  // Integers are compared exactly: 2^53 + 1 must not round into range.
+  bool inside = x >= lo && x <= hi;
+  if (inside && spec.type == OptionType::kInt && v.is_number_unsigned()) inside = hi >= 0 && v.get<unsigned long long>() <= static_cast<unsigned long long>(hi);
+  else if (inside && spec.type == OptionType::kInt && v.is_number_integer()) inside = v.get<long long>() >= static_cast<long long>(std::ceil(lo)) &&
+                                                     v.get<long long>() <= static_cast<long long>(std::floor(hi));
+  if (inside) return std::nullopt;
+  auto bound = [&](double b) {
+    if (std::isinf(b)) return std::string(b < 0 ? "-inf" : "inf");
+    return spec.type == OptionType::kInt ? std::to_string(static_cast<long long>(b)) : json(b).dump();
+  };
+  return "must be in [" + bound(lo) + ", " + bound(hi) + "]";
+}
 
 // Parse text the way a user writes it on a command line.
 std::optional<json> parse_text(OptionType t, const std::string& s) {
@@ -144,14 +173,31 @@ std::vector<std::string> OptionSet::keys() const {
 void OptionSet::set_checked(const OptionSpec& spec, const json& v, const std::string& source) {
   json value = v;
   // JSON writes 3 and 3.0 alike for a number option; an integral double is a fine int.
-  if (spec.type == OptionType::kInt && v.is_number_float() && std::isfinite(v.get<double>()) &&
+  if (spec.type == OptionType::kInt && v.is_number_float() && std::abs(v.get<double>()) < 9e18 &&
       std::floor(v.get<double>()) == v.get<double>())
     value = static_cast<long long>(v.get<double>());
   if (!type_matches(spec.type, value))
     throw_usage(source, "", spec.key, show(v),
                 std::string("expected ") + option_type_name(spec.type));
   if (spec.type == OptionType::kDouble) value = value.get<double>();
+  // The effective options go into every sidecar and log as JSON, which holds UTF-8 only.
+  if (spec.type == OptionType::kString && !is_utf8(value.get<std::string>()))
+    throw_usage(source, "", spec.key, value.get<std::string>(),
+                "not valid UTF-8: Noctua's JSON sidecars and logs cannot hold it (rename the file)");
+  // get_int reads an int: a wider value would wrap (4294967296 -> 0), so it is
+  // refused before it is stored. The declared range is reported by violations().
+  if (spec.type == OptionType::kInt && !fits_int(value))
+    throw_usage(source, "", spec.key, show(v),
+                "must be in [" + std::to_string(INT_MIN) + ", " + std::to_string(INT_MAX) + "]");
   values_[spec.key] = value;
+}
+
+void OptionSet::check_value(const std::string& key, const json& v, const std::string& source) const {
+  const OptionSpec* spec = find(key);
+  if (!spec) throw std::logic_error("option not declared: " + key);
+  if (!type_matches(spec->type, v))
+    throw_usage(source, "", key, show(v), std::string("expected ") + option_type_name(spec->type));
+  if (auto why = out_of_range(*spec, v)) throw_usage(source, "", key, show(v), *why);
 }
 
 void OptionSet::apply_json(const json& config, const std::string& source) {

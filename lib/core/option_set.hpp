@@ -47,6 +47,11 @@ class OptionSet {
   // Apply a raw textual value for a known key (from a CLI flag).
   void apply_text(const std::string& key, const std::string& text, const std::string& source);
 
+  // Checks a value from elsewhere (a manifest field that stands in for the option)
+  // against the option's type and declared range, as if it had been set; throws a
+  // usage Error "<source>: <key> = <value>: must be in [a, b]". Does not store it.
+  void check_value(const std::string& key, const nlohmann::json& v, const std::string& source) const;
+
   const nlohmann::json& value(const std::string& key) const;
   bool is_default(const std::string& key) const;
   bool get_bool(const std::string& key) const { return value(key).get<bool>(); }

@@ -2,6 +2,7 @@ add_library(noctua_io STATIC
   atomic_file.cpp
   disparity_codec.cpp
   image_io.cpp
+  input_file.cpp
   json_file.cpp
   object_reader.cpp
   manifest.cpp

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/input_file.hpp"
 
 namespace noctua::io {
 namespace fs = std::filesystem;
@@ -81,6 +82,7 @@ void write_text_atomic(const std::string& path, const std::string& text) {
 }
 
 std::string read_text_file(const std::string& path) {
+  check_input_file(path);  // a FIFO or device would block or never end
   std::ifstream in(path, std::ios::binary);
   if (!in) throw_runtime("", path, std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream s;

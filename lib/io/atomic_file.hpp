@@ -39,7 +39,8 @@ void write_text_atomic(const std::string& path, const std::string& text);
 // Creates the parent directories of path (no-op when they exist).
 void make_parent_dirs(const std::string& path);
 
-// Whole file as a string; throws a runtime Error naming the file.
+// Whole file as a string; throws a runtime Error naming the file (a usage Error
+// when it is not a regular file: check_input_file).
 std::string read_text_file(const std::string& path);
 
 bool file_exists(const std::string& path);

@@ -5,12 +5,15 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 
 #include "core/error.hpp"
 #include "io/file_extension.hpp"
 #include "io/atomic_file.hpp"
+#include "io/input_file.hpp"
 #include "io/netpbm.hpp"
 #include "io/png_check.hpp"
 
@@ -38,20 +41,55 @@ std::string one_line(std::string s) {
   return s;
 }
 
+// Missing: "no such file"; a FIFO, device or symlink loop: check_input_file's error.
+void check_image_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::symlink_status(path, ec).type() == std::filesystem::file_type::not_found)
+    throw_runtime("", path, "cannot read image: no such file");
+  check_input_file(path);
+}
+
+int bytes_per_sample(int depth) { return depth == CV_8U ? 1 : depth == CV_16U ? 2 : 4; }
+
+// The header is read and the pixel budget checked before any pixel is decoded.
 std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path) {
-  if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
+  check_image_file(path);
   check_png_structure(path);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw_runtime("", path, "cannot read image: " + one_line(OIIO::geterror()));
+  const OIIO::ImageSpec& s = in->spec();
+  if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.nchannels > 4)
+    throw_runtime("", path, "cannot read image: unsupported size or channel count");
+  check_pixel_budget(s.width, s.height, s.nchannels, bytes_per_sample(depth_for(s.format)), path);
   return in;
 }
 
 }  // namespace
 
+uint64_t image_limit_bytes() {
+  const char* env = std::getenv("NOCTUA_IMAGE_LIMIT_MB");
+  if (!env || !*env) return kDefaultImageLimitMB << 20;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long mb = std::strtoull(env, &end, 10);
+  if (*end != '\0' || errno != 0 || mb < 1 || mb > (uint64_t{1} << 24) || env[0] == '-')
+    throw_usage("", "", "NOCTUA_IMAGE_LIMIT_MB", env, "expected a whole number of MB in [1, 16777216]");
+  return static_cast<uint64_t>(mb) << 20;
+}
+
+void check_pixel_budget(int width, int height, int channels, int bytes_per_sample, const std::string& path) {
+  const uint64_t bytes = uint64_t(width) * uint64_t(height) * uint64_t(channels) * uint64_t(bytes_per_sample);
+  const uint64_t limit = image_limit_bytes();
+  if (bytes > limit)
+    throw_runtime("", path, "cannot read image: " + std::to_string(width) + "x" + std::to_string(height) + "x" +
+                                std::to_string(channels) + " decodes to " + std::to_string(bytes >> 20) +
+                                " MB, over the " + std::to_string(limit >> 20) + " MB limit (NOCTUA_IMAGE_LIMIT_MB)");
+}
+
 ImageInfo probe_image(const std::string& path) {
   if (is_netpbm_path(path)) {
-    cv::Mat m = read_image(path);
-    return {m.cols, m.rows, m.channels(), m.depth(), "pnm"};
+    NetpbmInfo n = probe_netpbm(path);
+    return {n.width, n.height, n.channels, n.depth, "pnm"};
   }
   auto in = open_input(path);
   const OIIO::ImageSpec& s = in->spec();
@@ -60,13 +98,11 @@ ImageInfo probe_image(const std::string& path) {
 
 cv::Mat read_image(const std::string& path) {
   if (is_netpbm_path(path)) {
-    if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
+    check_image_file(path);
     return read_netpbm(path);
   }
   auto in = open_input(path);
   const OIIO::ImageSpec& s = in->spec();
-  if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0 || s.nchannels > 4)
-    throw_runtime("", path, "cannot read image: unsupported size or channel count");
   int depth = depth_for(s.format);
   cv::Mat img(s.height, s.width, CV_MAKETYPE(depth, s.nchannels));
   if (!in->read_image(0, 0, 0, s.nchannels, type_for(depth), img.data))
@@ -79,8 +115,7 @@ cv::Mat read_image(const std::string& path) {
 }
 
 cv::Mat read_gray_like_decoder(const std::string& path) {
-  if (!file_exists(path)) throw_runtime("", path, "cannot read image: no such file");
-  check_png_structure(path);
+  open_input(path)->close();  // the same checks and budget as read_image, from the header
   cv::Mat g;
   try {
     g = cv::imread(path, cv::IMREAD_GRAYSCALE);

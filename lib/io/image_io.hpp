@@ -3,6 +3,7 @@
 // (half/float), PFM. Pixel depth is preserved: 8-bit -> CV_8U, 16-bit -> CV_16U
 // (14-bit thermal data stays 16-bit), half/float/double -> CV_32F. Colour images
 // are returned in the file's channel order (RGB, not OpenCV's BGR).
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -14,6 +15,17 @@ struct ImageInfo {
   int depth = 0;  // OpenCV depth the file reads as (CV_8U, CV_16U, CV_32F)
   std::string format;  // OIIO format name: "png", "openexr", ...
 };
+
+// Inputs are regular files only (io/input_file.hpp). Before any pixel is decoded
+// the header's size is checked against a pixel budget: width x height x channels x
+// bytes per sample of the decoded buffer must not exceed NOCTUA_IMAGE_LIMIT_MB
+// (environment, whole MB, default 1024; the role of OpenImageIO's
+// limits:imagesize_MB). A PNG bomb of a few hundred KB is refused from its header.
+inline constexpr uint64_t kDefaultImageLimitMB = 1024;
+// The budget in bytes; a malformed NOCTUA_IMAGE_LIMIT_MB is a usage Error.
+uint64_t image_limit_bytes();
+// Runtime Error "<path>: cannot read image: WxHxC decodes to N MB, over the L MB limit".
+void check_pixel_budget(int width, int height, int channels, int bytes_per_sample, const std::string& path);
 
 // Header only. Throws a runtime Error "<path>: cannot read image: <reason>".
 ImageInfo probe_image(const std::string& path);

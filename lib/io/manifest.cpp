@@ -3,10 +3,13 @@
 #include <glob.h>
 
 #include <algorithm>
+#include <climits>
+#include <cstdint>
 #include <filesystem>
 #include <set>
 
 #include "core/error.hpp"
+#include "io/input_file.hpp"
 #include "io/json_file.hpp"
 #include "io/pose_json.hpp"
 
@@ -46,6 +49,7 @@ std::vector<std::string> glob_sorted(const std::string& pattern, const std::stri
 }  // namespace
 
 Sequence read_manifest(const std::string& path) {
+  check_utf8_name(path, path, "manifest");  // frame paths are resolved under its directory
   json m = read_json_file(path);
   if (!m.is_object()) throw_usage("", path, "", "", "a manifest must be a JSON object");
   const char* list_key = m.contains("frames") ? "frames" : "pairs";
@@ -86,9 +90,13 @@ Sequence read_manifest(const std::string& path) {
       }
     }
     if (f.contains("max_disparity")) {
-      if (!f["max_disparity"].is_number_integer() || f["max_disparity"].get<int>() <= 0)
-        throw_usage("", path, where + ".max_disparity", f["max_disparity"].dump(), "expected a positive integer");
-      fr.max_disparity = f["max_disparity"].get<int>();
+      // Compared before narrowing: get<int> turns 4294967312 into 16.
+      const json& d = f["max_disparity"];
+      const bool ok = d.is_number_unsigned() ? d.get<uint64_t>() >= 1 && d.get<uint64_t>() <= INT_MAX
+                                             : d.is_number_integer() && d.get<int64_t>() >= 1 && d.get<int64_t>() <= INT_MAX;
+      if (!ok)
+        throw_usage("", path, where + ".max_disparity", d.dump(), "expected a positive integer (at most 2147483647)");
+      fr.max_disparity = static_cast<int>(d.get<int64_t>());
     }
     if (f.contains("t")) {
       if (!f["t"].is_number()) throw_usage("", path, where + ".t", f["t"].dump(), "expected seconds");
@@ -112,6 +120,8 @@ Sequence sequence_from_globs(const std::string& left_glob, const std::string& ri
   seq.source = left_glob + " | " + right_glob;
   std::set<std::string> seen;
   for (size_t i = 0; i < lefts.size(); ++i) {
+    check_utf8_name(lefts[i], left_glob, "left");
+    check_utf8_name(rights[i], right_glob, "right");
     Frame f;
     f.id = fs::path(lefts[i]).stem().string();
     if (!seen.insert(f.id).second) throw_usage("", lefts[i], "id", f.id, "two left files share this stem");
@@ -123,6 +133,8 @@ Sequence sequence_from_globs(const std::string& left_glob, const std::string& ri
 }
 
 Sequence single_pair(const std::string& left, const std::string& right) {
+  check_utf8_name(left, left, "left");
+  check_utf8_name(right, right, "right");
   Sequence seq;
   seq.source = left;
   Frame f;
@@ -157,15 +169,23 @@ std::vector<std::string> disparity_ids(const std::string& dir, const std::string
     return s.size() > e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
   };
   std::vector<std::string> ids;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    const std::string name = fs::relative(e.path(), dir).generic_string();
-    if (!e.is_regular_file() || !ends_with(name, suffix)) continue;
+  const fs::path base(dir);
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(base, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().lexically_relative(base).generic_string();
+    // A symlink loop or an unreadable link is kept: reading it fails that frame
+    // alone, not the listing of the whole batch.
+    std::error_code status;
+    if (!ends_with(name, suffix) || (!it->is_regular_file(status) && !status)) continue;
+    check_utf8_name(name, dir, "input");
     bool derived = false;
     for (const auto& a : kDerived) derived = derived || (a != suffix && ends_with(name, a));
     const std::string id = name.substr(0, name.size() - suffix.size());
     const bool level = suffix == ".exr" && id.size() > 3 && id[id.size() - 3] == '.' && id[id.size() - 2] == 'L';
     if (!derived && !level) ids.push_back(id);
   }
+  if (ec) throw_runtime("", dir, "cannot list directory: " + ec.message());
   std::sort(ids.begin(), ids.end());
   if (ids.empty()) throw_usage("", dir, "input", dir, "holds no *" + suffix + " disparity");
   return ids;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,8 @@
 
 #include "core/error.hpp"
 #include "io/file_extension.hpp"
+#include "io/image_io.hpp"
+#include "io/input_file.hpp"
 
 namespace noctua::io {
 namespace {
@@ -29,6 +32,7 @@ std::string token(std::istream& in, const std::string& path) {
       continue;
     }
     t.push_back(static_cast<char>(c));
+    if (t.size() > 32) throw_runtime("", path, "cannot read image: bad netpbm header value '" + t + "...'");
   }
   if (t.empty()) throw_runtime("", path, "cannot read image: truncated netpbm header");
   return t;
@@ -45,6 +49,12 @@ double number(std::istream& in, const std::string& path) {
   throw_runtime("", path, "cannot read image: bad netpbm header value '" + t + "'");
 }
 
+std::string json_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
 bool little_endian_host() {
   uint16_t one = 1;
   unsigned char b;
@@ -59,32 +69,77 @@ bool is_netpbm_path(const std::string& path) {
   return e == ".pgm" || e == ".ppm" || e == ".pnm" || e == ".pfm";
 }
 
-cv::Mat read_netpbm(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+namespace {
+
+struct Header {
+  int cols = 0, rows = 0, channels = 1;
+  bool pfm = false, wide = false, file_le = false;
+};
+
+// Parses the header and checks it against the file before anything is allocated:
+// a 21-byte file that claims 1e6 x 1e6 pixels is "truncated", not 2 TB to fill.
+Header read_header(std::ifstream& in, const std::string& path) {
+  const uint64_t file_size = check_input_file(path);
+  in.open(path, std::ios::binary);
   if (!in) throw_runtime("", path, std::string("cannot read image: ") + std::strerror(errno));
   std::string magic = token(in, path);
-  bool pfm = magic == "Pf" || magic == "PF";
-  if (!pfm && magic != "P5" && magic != "P6")
+  Header h;
+  h.pfm = magic == "Pf" || magic == "PF";
+  if (!h.pfm && magic != "P5" && magic != "P6")
     throw_runtime("", path, "cannot read image: unsupported netpbm type '" + magic + "' (need P5, P6, Pf or PF)");
-  const int channels = (magic == "P6" || magic == "PF") ? 3 : 1;
-  double w = number(in, path), h = number(in, path), third = number(in, path);
-  if (w < 1 || h < 1 || w > 1e6 || h > 1e6 || w != std::floor(w) || h != std::floor(h))
+  h.channels = (magic == "P6" || magic == "PF") ? 3 : 1;
+  double w = number(in, path), ht = number(in, path), third = number(in, path);
+  if (w < 1 || ht < 1 || w > 1e6 || ht > 1e6 || w != std::floor(w) || ht != std::floor(ht))
     throw_runtime("", path, "cannot read image: bad netpbm size");
-  const int cols = static_cast<int>(w), rows = static_cast<int>(h);
+  h.cols = static_cast<int>(w), h.rows = static_cast<int>(ht);
+  if (h.pfm) {
+    // The scale's sign is the byte order; 0 or NaN has none, and guessing
+    // big-endian turns 1.5 into about 0.
+    if (!(third != 0) || !std::isfinite(third))
+      throw_runtime("", path, "cannot read image: PFM scale " + json_number(third) +
+                                  " gives no byte order (need a finite non-zero number)");
+    h.file_le = third < 0;
+  } else {
+    if (third < 1 || third > 65535 || third != std::floor(third))
+      throw_runtime("", path, "cannot read image: bad netpbm maxval");
+    h.wide = third > 255;
+  }
+  const uint64_t sample = h.pfm ? 4 : h.wide ? 2 : 1;
+  const uint64_t need = uint64_t(h.cols) * uint64_t(h.rows) * uint64_t(h.channels) * sample;
+  const auto at = in.tellg();
+  const uint64_t have = at < 0 ? 0 : file_size - std::min<uint64_t>(file_size, static_cast<uint64_t>(at));
+  if (have < need)
+    throw_runtime("", path, "cannot read image: truncated netpbm data (the header's " + std::to_string(h.cols) + "x" +
+                                std::to_string(h.rows) + " needs " + std::to_string(need) + " bytes, the file has " +
+                                std::to_string(have) + ")");
+  check_pixel_budget(h.cols, h.rows, h.channels, static_cast<int>(sample), path);
+  return h;
+}
+
+}  // namespace
+
+NetpbmInfo probe_netpbm(const std::string& path) {
+  std::ifstream in;
+  Header h = read_header(in, path);
+  return {h.cols, h.rows, h.channels, h.pfm ? CV_32F : h.wide ? CV_16U : CV_8U};
+}
+
+cv::Mat read_netpbm(const std::string& path) {
+  std::ifstream in;
+  const Header h = read_header(in, path);
+  const int cols = h.cols, rows = h.rows, channels = h.channels;
   cv::Mat img;
-  if (pfm) {
+  if (h.pfm) {
     img.create(rows, cols, CV_32FC(channels));
-    const bool file_le = third < 0;
     for (int y = rows - 1; y >= 0; --y) {  // PFM stores the bottom row first
       in.read(reinterpret_cast<char*>(img.ptr(y)), static_cast<std::streamsize>(cols * channels * 4));
-      if (file_le != little_endian_host()) {
+      if (h.file_le != little_endian_host()) {
         uint8_t* p = img.ptr(y);
         for (int i = 0; i < cols * channels; ++i) std::reverse(p + 4 * i, p + 4 * i + 4);
       }
     }
   } else {
-    if (third < 1 || third > 65535) throw_runtime("", path, "cannot read image: bad netpbm maxval");
-    const bool wide = third > 255;
+    const bool wide = h.wide;
     img.create(rows, cols, CV_MAKETYPE(wide ? CV_16U : CV_8U, channels));
     for (int y = 0; y < rows; ++y) {
       in.read(reinterpret_cast<char*>(img.ptr(y)), static_cast<std::streamsize>(cols * channels * (wide ? 2 : 1)));

@@ -10,8 +10,17 @@ namespace noctua::io {
 
 bool is_netpbm_path(const std::string& path);  // .pgm .ppm .pnm .pfm (any case)
 
-// Throws a runtime Error naming the file on a malformed header or short data.
+// Throws a runtime Error naming the file on a malformed header, a header whose
+// size the file cannot hold (checked before any allocation), a PFM scale of 0 or
+// NaN (its sign is the byte order), or an image over the pixel budget
+// (check_pixel_budget). Only regular files are read (check_input_file).
 cv::Mat read_netpbm(const std::string& path);
+
+// Header only, with the same checks.
+struct NetpbmInfo {
+  int width = 0, height = 0, channels = 0, depth = 0;
+};
+NetpbmInfo probe_netpbm(const std::string& path);
 // Writes `image` to `tmp` (caller renames): 8/16-bit 1 or 3 channels as P5/P6,
 // CV_32F 1 or 3 channels as PFM (little-endian, rows bottom to top as specified).
 void write_netpbm(const std::string& tmp, const std::string& path, const cv::Mat& image);

@@ -290,6 +290,14 @@ int run(int argc, char** argv) {
   Job job;
   job.seq = !o.get_string("manifest").empty() ? io::read_manifest(o.get_string("manifest"))
                                               : io::sequence_from_globs(o.get_string("left"), o.get_string("right"));
+  if (o.get_string("range_source") == "manifest")  // a manifest value stands in for the option: same range
+    for (const auto& f : job.seq.frames)
+      if (f.max_disparity) {
+        o.check_value("max_disparity", *f.max_disparity, job.seq.source + ": frame " + f.id);
+        if (*f.max_disparity <= o.get_int("min_disparity"))
+          throw_usage(job.seq.source + ": frame " + f.id, "", "max_disparity", std::to_string(*f.max_disparity),
+                      "must exceed min_disparity (" + std::to_string(o.get_int("min_disparity")) + ")");
+      }
   job.out = o.get_string("out");
   job.ext = io::extension_for_format(o.get_string("format"));
   job.levels = stereo::parse_levels(o.get_string("levels"), "levels");
