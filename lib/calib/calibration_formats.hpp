@@ -51,6 +51,13 @@ Calibration import_kitti(const TextFile& calib_cam_to_cam, const ImportOptions& 
 const std::vector<std::string>& import_formats();  // opencv-yaml ros kalibr middlebury kitti
 const std::vector<std::string>& export_formats();  // opencv-yaml ros kalibr
 
+// Image size from a file's two numbers, checked in double before the cast to int:
+// whole numbers in [1, kMaxImportSide] (so that width x height fits an int), else a
+// usage Error "<source>: <width_key|height_key> = <value>: ...". Every importer reads sizes through it.
+inline constexpr double kMaxImportSide = 32768;
+cv::Size checked_image_size(double width, double height, const std::string& source, const std::string& width_key,
+                            const std::string& height_key);
+
 // Intrinsics from a camera matrix and a coefficient vector of any of OpenCV's
 // lengths (4, 5, 8, 12, 14): fisheye when `fisheye`, rational when k4..k6 are not
 // all zero, else radtan; a thin-prism or tilt term that is not zero is an error.

@@ -41,7 +41,7 @@ CameraIntrinsics read_cam(const cv::FileNode& n, const std::string& source, cons
   auto res = yaml_numbers(n["resolution"], source, name + ".resolution", 2);
   auto d = yaml_numbers(n["distortion_coeffs"], source, name + ".distortion_coeffs", 4);
   cv::Matx33d K(in[0], 0, in[2], 0, in[1], in[3], 0, 0, 1);
-  return intrinsics_from_coefficients(K, d, cv::Size(static_cast<int>(res[0]), static_cast<int>(res[1])),
+  return intrinsics_from_coefficients(K, d, checked_image_size(res[0], res[1], source, name + ".resolution", name + ".resolution"),
                                       dm == "equidistant", source, name + ".distortion_coeffs");
 }
 

@@ -1,6 +1,8 @@
 // OpenCV YAML (stereo_calib style) import and export.
 #include <opencv2/core.hpp>
 
+#include <cmath>
+
 #include "calib/calibration_formats.hpp"
 #include "calib/calibration_json.hpp"
 #include "calib/yaml_text.hpp"
@@ -15,6 +17,18 @@ const std::vector<std::string>& import_formats() {
 const std::vector<std::string>& export_formats() {
   static const std::vector<std::string> f{"opencv-yaml", "ros", "kalibr"};
   return f;
+}
+
+cv::Size checked_image_size(double width, double height, const std::string& source, const std::string& width_key,
+                            const std::string& height_key) {
+  auto check = [&](double v, const std::string& key) {
+    if (!(v >= 1 && v <= kMaxImportSide) || v != std::floor(v))
+      throw_usage("", source, key, yaml_number(v),
+                  "an image side must be a whole number in [1, " + yaml_number(kMaxImportSide) + "]");
+  };
+  check(width, width_key);
+  check(height, height_key);
+  return cv::Size(static_cast<int>(width), static_cast<int>(height));
 }
 
 CameraIntrinsics intrinsics_from_coefficients(const cv::Matx33d& K, std::vector<double> d, cv::Size size,
@@ -69,7 +83,7 @@ Calibration import_opencv_yaml(const std::vector<TextFile>& files, const ImportO
   cv::Size size = o.size;
   if (auto n = find(fs, {"imageSize", "image_size"}); !n.empty()) {
     auto v = yaml_numbers(n, source, "imageSize", 2);
-    size = cv::Size(static_cast<int>(v[0]), static_cast<int>(v[1]));
+    size = checked_image_size(v[0], v[1], source, "imageSize", "imageSize");
   }
   if (size.area() <= 0) throw_usage("", source, "imageSize", "missing", "the file has no image size: give --import.width/--import.height");
   const cv::FileNode model = find(fs, {"distortion_model"});

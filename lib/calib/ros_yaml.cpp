@@ -49,7 +49,7 @@ RosCamera parse(const TextFile& f) {
   cv::FileStorage fs = open_yaml(f.text, f.path);
   auto data = [&](const char* key, int count) { return yaml_numbers(fs[key]["data"], f.path, std::string(key) + ".data", count); };
   auto w = yaml_numbers(fs["image_width"], f.path, "image_width", 1), h = yaml_numbers(fs["image_height"], f.path, "image_height", 1);
-  cv::Size size(static_cast<int>(w[0]), static_cast<int>(h[0]));
+  cv::Size size = checked_image_size(w[0], h[0], f.path, "image_width", "image_height");
   auto k = data("camera_matrix", 9);
   std::string model = fs["distortion_model"].isString() ? fs["distortion_model"].string() : "";
   if (model != "plumb_bob" && model != "rational_polynomial" && model != "equidistant")

@@ -53,7 +53,7 @@ const std::vector<double>& need(const std::map<std::string, std::vector<double>>
 Calibration import_middlebury(const TextFile& f) {
   auto m = parse_lines(f, '=');
   auto k0 = need(m, "cam0", 9, f.path), k1 = need(m, "cam1", 9, f.path);
-  cv::Size size(static_cast<int>(need(m, "width", 1, f.path)[0]), static_cast<int>(need(m, "height", 1, f.path)[0]));
+  cv::Size size = checked_image_size(need(m, "width", 1, f.path)[0], need(m, "height", 1, f.path)[0], f.path, "width", "height");
   Calibration c;
   c.source = {{"imported", "middlebury"}};
   c.left = intrinsics_from_coefficients(cv::Matx33d(k0.data()), {0, 0, 0, 0, 0}, size, false, f.path, "cam0");
@@ -76,7 +76,7 @@ Calibration import_kitti(const TextFile& f, const ImportOptions& o) {
     auto t = need(m, "T_" + s, 3, f.path);
     T = cv::Vec3d(t[0], t[1], t[2]);
     return intrinsics_from_coefficients(cv::Matx33d(K.data()), need(m, "D_" + s, 5, f.path),
-                                        cv::Size(static_cast<int>(S[0]), static_cast<int>(S[1])), false, f.path,
+                                        checked_image_size(S[0], S[1], f.path, "S_" + s, "S_" + s), false, f.path,
                                         "D_" + s);
   };
   Calibration c;

@@ -101,6 +101,9 @@ cv::Mat encode_disparity(const cv::Mat& disp, const DisparityEncoding& enc,
       double code = enc.invalid;
       if (std::isfinite(s[x])) {
         code = std::round(s[x] * enc.scale);
+        // KITTI's 0 means invalid: a valid disparity that rounds to 0 is stored as
+        // the smallest positive step (1/256 px), as the header documents.
+        if (enc.type == "kitti16" && code == 0) code = 1;
         if (code < 0 || code > max_code || code == enc.invalid)
           throw_runtime("", target,
                         "disparity " + std::to_string(s[x]) + " at (" + std::to_string(x) + ", " +

@@ -2,7 +2,10 @@
 // Disparity encodings. In memory a disparity is CV_32FC1 in pixels with NaN for
 // "no estimate". On disk:
 //   float   EXR/PFM/TIFF float, value = disparity, NaN or +/-inf invalid
-//   kitti16 16-bit PNG, value = round(disparity * 256), 0 invalid (KITTI devkit)
+//   kitti16 16-bit PNG, value = round(disparity * 256), 0 invalid (KITTI devkit);
+//           a valid disparity that rounds to 0 (|d| < 1/512 px) is stored as 1, the
+//           smallest positive step (1/256 px), so that it stays valid on reading.
+//           Negative disparities and values over 255.996 px cannot be stored.
 //   png     8- or 16-bit PNG, value = disparity * scale, `invalid` value invalid
 //           (Middlebury GT: 8-bit, scale = divisor, 0 unknown)
 // Reading an integer-coded disparity without knowing its scale is an error.

@@ -1,6 +1,7 @@
 #include "io/object_reader.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <sstream>
 
@@ -69,6 +70,8 @@ int ObjectReader::integer(const std::string& key, int def, Bounds b) {
   if (!has(key)) return def;
   const json& v = get(key);
   if (!v.is_number_integer()) fail(key, v, "expected a whole number");
+  // Narrowed only inside int: 4294967296 must not become 0.
+  b.lo = std::max<double>(b.lo, INT_MIN), b.hi = std::min<double>(b.hi, INT_MAX);
   return static_cast<int>(check(key, v, b));
 }
 

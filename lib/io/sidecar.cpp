@@ -1,6 +1,7 @@
 #include "io/sidecar.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -32,6 +33,9 @@ json CameraModel::to_json() const {
 
 CameraModel CameraModel::from_json(const json& j, const std::string& source) {
   if (!j.is_object()) throw_usage("", source, "camera", j.dump(), "expected an object");
+  auto fail = [&](const char* key, double v, const std::string& why) {
+    throw_usage("", source, std::string("camera.") + key, json(v).dump(), why);
+  };
   auto number = [&](const char* key, bool required) -> double {
     if (!j.contains(key)) {
       if (required) throw_usage("", source, std::string("camera.") + key, "missing", "required");
@@ -42,28 +46,28 @@ CameraModel CameraModel::from_json(const json& j, const std::string& source) {
       throw_usage("", source, std::string("camera.") + key, v.dump(), "expected a finite number");
     return v.get<double>();
   };
-  auto positive = [&](const char* key, const char* why) {
-    double v = number(key, true);
-    if (!(v > 0)) throw_usage("", source, std::string("camera.") + key, json(v).dump(), why);
-    return v;
+  // lo < v <= hi (open_lo) or lo <= v <= hi; `what` says why in the message.
+  auto within = [&](const char* key, double v, double lo, double hi, bool open_lo, const std::string& what) {
+    if ((open_lo ? v > lo : v >= lo) && v <= hi) return v;
+    std::ostringstream m;
+    m << "must be in " << (open_lo ? "(" : "[") << lo << ", " << hi << "] (" << what << ")";
+    throw_usage("", source, std::string("camera.") + key, json(v).dump(), m.str());
   };
-  auto whole = [&](const char* key, double v) {
-    if (v != std::floor(v) || std::abs(v) > 1e6)
-      throw_usage("", source, std::string("camera.") + key, json(v).dump(), "must be a whole number");
-    return static_cast<int>(v);
+  auto whole = [&](const char* key, double v, double lo, double hi) {
+    if (v != std::floor(v)) fail(key, v, "must be a whole number");
+    return static_cast<int>(within(key, v, lo, hi, false, "a whole number"));
   };
   CameraModel c;
-  c.width = whole("width", positive("width", "must be > 0"));
-  c.height = whole("height", positive("height", "must be > 0"));
-  c.fx = positive("fx", "must be > 0 (focal length in pixels)");
-  c.fy = positive("fy", "must be > 0 (focal length in pixels)");
-  c.cx = number("cx", true);
-  c.cy = number("cy", true);
-  c.baseline_m = positive("baseline_m", "must be > 0 (a zero baseline gives no range)");
-  c.doffs = number("doffs", false);
-  c.level = whole("level", number("level", false));
-  if (c.level < 0 || c.level > 8)
-    throw_usage("", source, "camera.level", std::to_string(c.level), "must be in [0, 8]");
+  c.width = whole("width", number("width", true), 1, kMaxCameraSide);
+  c.height = whole("height", number("height", true), 1, kMaxCameraSide);
+  c.fx = within("fx", number("fx", true), 0, kMaxFocalPx, true, "focal length in pixels");
+  c.fy = within("fy", number("fy", true), 0, kMaxFocalPx, true, "focal length in pixels");
+  c.cx = within("cx", number("cx", true), -c.width, 2.0 * c.width, false, "principal point near the image");
+  c.cy = within("cy", number("cy", true), -c.height, 2.0 * c.height, false, "principal point near the image");
+  c.baseline_m = within("baseline_m", number("baseline_m", true), kMinBaselineM, kMaxBaselineM, false,
+                        "metres; a zero baseline gives no range");
+  c.doffs = within("doffs", number("doffs", false), -c.width, c.width, false, "cx_right - cx_left in pixels");
+  c.level = whole("level", number("level", false), 0, kMaxLevel);
   return c;
 }
 

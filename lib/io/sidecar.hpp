@@ -17,6 +17,13 @@ std::optional<nlohmann::json> read_sidecar(const std::string& file);
 // Atomic; adds "schema": kSidecarSchema.
 void write_sidecar(const std::string& file, nlohmann::json sidecar);
 
+// Bounds of CameraModel::from_json.
+inline constexpr double kMaxCameraSide = 32768;  // px (as the calibration importers)
+inline constexpr double kMaxFocalPx = 1e6;       // px: a 1e6 px focal length is a telescope
+inline constexpr double kMinBaselineM = 1e-4;    // 0.1 mm
+inline constexpr double kMaxBaselineM = 100;     // m
+inline constexpr double kMaxLevel = 8;
+
 // Pinhole model of a rectified image at a pyramid level (values are for this image).
 struct CameraModel {
   int width = 0, height = 0;
@@ -26,8 +33,13 @@ struct CameraModel {
   int level = 0;          // pyramid level: values are L0 values / 2^level
 
   nlohmann::json to_json() const;
-  // Validates every field (finite, fx, fy > 0, baseline_m > 0, size > 0, level >= 0);
-  // throws a usage Error "<source>: camera.<key> = <value>: <why>".
+  // The one place camera values read from a file are bounded. Every field must be
+  // finite and plausible:
+  //   width, height  whole, [1, kMaxCameraSide]     fx, fy   (0, kMaxFocalPx] px
+  //   cx             [-width, 2 width]              cy       [-height, 2 height]
+  //   baseline_m     [kMinBaselineM, kMaxBaselineM] doffs    [-width, width] px
+  //   level          whole, [0, kMaxLevel]
+  // Throws a usage Error "<source>: camera.<key> = <value>: must be in ...".
   static CameraModel from_json(const nlohmann::json& j, const std::string& source);
   double depth_from_disparity(double d) const { return fx * baseline_m / (d + doffs); }
 };

@@ -41,7 +41,7 @@ void declare(app::Tool& tool) {
   opt({"range_source", OptionType::kString, "manifest", "",
        "Where max_disparity comes from: a frame's manifest max_disparity when it has one, or always the option",
        std::nullopt, std::nullopt, {"manifest", "option"}});
-  opt({"format", OptionType::kString, "exr", "", "Output encoding: float EXR, float PFM, KITTI 16-bit PNG",
+  opt({"format", OptionType::kString, "exr", "", "Output encoding: float EXR, float PFM, KITTI 16-bit PNG (d*256, 0 invalid, a valid 0 as 1/256)",
        std::nullopt, std::nullopt, {"exr", "pfm", "kitti-png"}});
   opt({"preview", OptionType::kBool, false, "", "Also write <id>.preview.png, colour-mapped with a legend"});
   opt({"levels", OptionType::kString, "0", "",

@@ -86,13 +86,27 @@ TEST(DisparityCodec, Kitti16FileRoundTripThroughSidecarlessExplicitEncoding) {
 }
 
 TEST(DisparityCodec, Kitti16RefusesValuesItCannotStore) {
-  for (float bad : {-1.0f, -0.01f, 256.0f, 300.0f, 0.001f /* rounds to the invalid code 0 */}) {
+  for (float bad : {-1.0f, -0.01f, 256.0f, 300.0f}) {
     const cv::Mat d = disparity({5.0f, bad}, 2);
     std::string m = error_message([&] { encode_disparity(d, DisparityEncoding::kitti16(), "out.png"); },
                                   ExitCode::kRuntime);
     EXPECT_CONTAINS(m, "out.png");
     EXPECT_CONTAINS(m, "kitti16");
   }
+}
+
+// A valid disparity of 0 (or one that rounds to 0) would read back as KITTI's
+// "invalid": it is stored as the smallest positive step instead.
+TEST(DisparityCodec, Kitti16StoresAValidZeroAsTheSmallestStep) {
+  const cv::Mat d = disparity({0.0f, 0.001f, -0.001f, kNaN}, 2);
+  const cv::Mat code = encode_disparity(d, DisparityEncoding::kitti16(), "out.png");
+  EXPECT_EQ(code.at<uint16_t>(0, 0), 1);
+  EXPECT_EQ(code.at<uint16_t>(0, 1), 1);
+  EXPECT_EQ(code.at<uint16_t>(1, 0), 1);
+  EXPECT_EQ(code.at<uint16_t>(1, 1), 0);
+  const cv::Mat back = decode_disparity(code, DisparityEncoding::kitti16(), "out.png");
+  EXPECT_EQ(back.at<float>(0, 0), 1.0f / 256);
+  EXPECT_TRUE(std::isnan(back.at<float>(1, 1)));
 }
 
 TEST(DisparityCodec, PngDivisorMiddleburyStyle) {
