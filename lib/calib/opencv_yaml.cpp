@@ -24,7 +24,7 @@ cv::Size checked_image_size(double width, double height, const std::string& sour
   auto check = [&](double v, const std::string& key) {
     if (!(v >= 1 && v <= kMaxImportSide) || v != std::floor(v))
       throw_usage("", source, key, yaml_number(v),
-                  "an image side must be a whole number in [1, " + yaml_number(kMaxImportSide) + "]");
+                  "an image side must be a whole number in [1, " + std::to_string(static_cast<int>(kMaxImportSide)) + "]");
   };
   check(width, width_key);
   check(height, height_key);

@@ -174,7 +174,7 @@ std::vector<std::string> disparity_ids(const std::string& dir, const std::string
   for (auto it = fs::recursive_directory_iterator(base, ec); !ec && it != fs::recursive_directory_iterator();
        it.increment(ec)) {
     const std::string name = it->path().lexically_relative(base).generic_string();
-    // A symlink loop or an unreadable link is kept: reading it fails that frame
+    // A symlink loop or a dangling link is kept: reading it fails that frame
     // alone, not the listing of the whole batch.
     std::error_code status;
     if (!ends_with(name, suffix) || (!it->is_regular_file(status) && !status)) continue;

@@ -36,6 +36,8 @@ struct Sequence {
 // (missing keys, duplicate or unsafe ids).
 Sequence read_manifest(const std::string& path);
 // Sorted matches of both globs; counts must agree; ids are the left file stems.
+// Here, in single_pair and in read_manifest (its own path), a name that is not
+// valid UTF-8 is a usage Error (io/input_file.hpp check_utf8_name).
 Sequence sequence_from_globs(const std::string& left_glob, const std::string& right_glob);
 // One pair; id is the left file's stem.
 Sequence single_pair(const std::string& left, const std::string& right);
@@ -49,8 +51,10 @@ std::vector<std::optional<Rigid>> camera_poses(const Sequence& seq);
 // hold directories, "kitti2015/000045"), sorted. Skipped: the derived files
 // noctua-disparity and noctua-filter write beside a disparity (.confidence.exr,
 // .depth.exr, .sigma.exr, .removed.exr, .right.exr) and, for suffix ".exr", the
-// other pyramid levels <id>.L<k>.exr. Throws a usage Error (key "input") when
-// `dir` is no directory or holds none.
+// other pyramid levels <id>.L<k>.exr. Links that cannot be followed (a loop,
+// a dangling target) are listed: reading them fails that frame alone. Throws a
+// usage Error (key "input") when `dir` is no directory, holds none, or holds a
+// name that is not valid UTF-8.
 std::vector<std::string> disparity_ids(const std::string& dir, const std::string& suffix);
 
 // An id usable as a relative output path: non-empty, no "..", not absolute.

@@ -203,6 +203,51 @@ TEST(Formats, KittiCamToCam) {
                   "calib_cam_to_cam.txt: K_00 = missing");
 }
 
+// Every importer reads its image size through checked_image_size: 1e10 or 3.5 is a
+// usage error naming file, key and value, not an int cast out of range (UBSan).
+TEST(Formats, EveryImporterRefusesImageSizesAnIntCannotHold) {
+  const Calibration c = rig_with_distortion();
+  const std::string w = std::to_string(c.left.size.width);
+  auto replace = [](std::string text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return at == std::string::npos ? text : text.replace(at, from.size(), to);
+  };
+  for (const std::string huge : {"1e10", "-5", "3.5", "40000"}) {
+    SCOPED_TRACE(huge);
+    std::string yml = export_opencv_yaml(c);
+    const size_t at = yml.find("imageSize");
+    ASSERT_NE(at, std::string::npos);
+    yml = yml.substr(0, at) + replace(yml.substr(at), w, huge);
+    std::string m = error_message([&] { import_opencv_yaml({{"rig.yml", yml}}, ImportOptions{}); }, ExitCode::kUsage);
+    EXPECT_CONTAINS(m, "rig.yml: imageSize = ");
+
+    auto [l, r] = export_ros(c);
+    l = replace(l, "image_width: " + w, "image_width: " + huge);
+    m = error_message([&] { import_ros({"left.yaml", l}, nullptr); }, ExitCode::kUsage);
+    EXPECT_CONTAINS(m, "left.yaml: image_width = ");
+
+    const std::string chain = replace(export_kalibr(c), "resolution: [" + w, "resolution: [" + huge);
+    m = error_message([&] { import_kalibr({"camchain.yaml", chain}); }, ExitCode::kUsage);
+    EXPECT_CONTAINS(m, "camchain.yaml: cam0.resolution = ");
+
+    const std::string mb = "cam0=[3997.684 0 1176.728; 0 3997.684 1011.728; 0 0 1]\n"
+                           "cam1=[3997.684 0 1307.839; 0 3997.684 1011.728; 0 0 1]\n"
+                           "doffs=131.111\nbaseline=193.001\nwidth=2964\nheight=" + huge + "\n";
+    m = error_message([&] { import_middlebury({"calib.txt", mb}); }, ExitCode::kUsage);
+    EXPECT_CONTAINS(m, "calib.txt: height = ");
+
+    std::string kitti;
+    for (const char* cam : {"02", "03"})
+      kitti += std::string("S_") + cam + ": " + huge + " 5.12e+02\nK_" + cam + ": 959.8 0 696 0 956.9 224 0 0 1\nD_" +
+               cam + ": 0 0 0 0 0\nR_" + cam + ": 1 0 0 0 1 0 0 0 1\nT_" + cam + ": " +
+               (cam[1] == '2' ? "0.06" : "-0.47") + " 0 0\n";
+    m = error_message([&] { import_kitti({"calib_cam_to_cam.txt", kitti}, ImportOptions{}); }, ExitCode::kUsage);
+    EXPECT_CONTAINS(m, "calib_cam_to_cam.txt: S_02 = ");
+    EXPECT_CONTAINS(m, "whole number in [1, 32768]");
+  }
+}
+
 TEST(YamlText, IndentsKalibrStyleSequences) {
   EXPECT_EQ(normalise_yaml("a:\n  T:\n  - [1, 2]\n  - [3, 4]\n  b: 1\n"),
             "%YAML:1.0\n---\na:\n  T:\n    - [1, 2]\n    - [3, 4]\n  b: 1\n");

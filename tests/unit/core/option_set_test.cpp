@@ -319,6 +319,54 @@ TEST(OptionSet, DescribeShowsUnitDefaultRangeAndChoices) {
   EXPECT_NE(m.describe(*m.find("sgbm.mode")).find("one of sgbm|3way|hh|hh4"), std::string::npos);
 }
 
+// get_int narrows to int: a value that does not fit must be refused, not wrapped
+// (4294967296 used to run as 0), whether it comes as text, JSON or 1e300.
+TEST(OptionSet, IntOutsideIntIsRefusedNotWrapped) {
+  OptionSet s = make_set();
+  for (const std::string text : {"4294967296", "2147483648", "-2147483649", "99999999999999999999"}) {
+    std::string m = error_message([&] { s.apply_text("sgbm.P1", text, "cli"); });
+    EXPECT_NE(m.find("sgbm.P1 = " + text), std::string::npos) << m;
+  }
+  for (const json& v : {json(4294967312ULL), json(18446744073709551615ULL), json(-4294967296LL), json(1e300)}) {
+    std::string m = error_message([&] { s.apply_json(json{{"sgbm", {{"P1", v}}}}, "config.json"); });
+    EXPECT_NE(m.find("config.json: sgbm.P1 = "), std::string::npos) << m;
+  }
+  EXPECT_EQ(s.get_int("sgbm.P1"), 200);
+  s.apply_text("sgbm.P1", "2147483647", "cli");
+  EXPECT_EQ(s.get_int("sgbm.P1"), 2147483647);
+}
+
+TEST(OptionSet, CheckValueAppliesTheDeclaredRangeToOutsideValues) {
+  const OptionSet s = make_set();
+  s.check_value("sgbm.blockSize", json(51), "manifest.json: frame 7");
+  std::string m = error_message([&] { s.check_value("sgbm.blockSize", json(52), "manifest.json: frame 7"); });
+  EXPECT_EQ(m, "manifest.json: frame 7: sgbm.blockSize = 52: must be in [1, 51]");
+  m = error_message([&] { s.check_value("sgbm.blockSize", json(4294967312ULL), "m.json"); });
+  EXPECT_NE(m.find("sgbm.blockSize = 4294967312: must be in [1, 51]"), std::string::npos) << m;
+  m = error_message([&] { s.check_value("sgbm.P1", json(4294967312ULL), "m.json"); });
+  EXPECT_NE(m.find("must be in [0, 2147483647]"), std::string::npos) << m;
+  m = error_message([&] { s.check_value("sgbm.blockSize", json("x"), "m.json"); });
+  EXPECT_NE(m.find("expected int"), std::string::npos) << m;
+  m = error_message([&] { s.check_value("scale", json(11.5), "m.json"); });
+  EXPECT_NE(m.find("scale = 11.5: must be in [0.1, 10.0]"), std::string::npos) << m;
+}
+
+TEST(OptionSet, NonUtf8StringsAreRefusedAndShownEscaped) {
+  OptionSet s = make_set();
+  std::string m = error_message([&] { s.apply_text("output.dir", "runs/caf\xE9", "cli"); });
+  EXPECT_NE(m.find("output.dir = runs/caf\\xE9: not valid UTF-8"), std::string::npos) << m;
+  s.apply_text("output.dir", "runs/caf\xC3\xA9", "cli");  // valid UTF-8 passes untouched
+  EXPECT_EQ(s.get_string("output.dir"), "runs/caf\xC3\xA9");
+}
+
+TEST(OptionSet, LongValuesAreCutInMessages) {
+  OptionSet s = make_set();
+  const std::string huge(100000, '7');
+  std::string m = error_message([&] { s.apply_text("sgbm.P1", huge, "cli"); });
+  EXPECT_LT(m.size(), 400u);
+  EXPECT_NE(m.find("... (100000 bytes)"), std::string::npos) << m;
+}
+
 TEST(NearestName, FindsTyposAndRejectsUnrelatedWords) {
   const std::vector<std::string> keys = {"sgbm.blockSize", "sgbm.P1", "sgbm.P2", "bm.blockSize",
                                          "threads", "overwrite"};
