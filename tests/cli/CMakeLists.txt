@@ -99,3 +99,7 @@ add_dependencies(pipeline_cli_test noctua-synth noctua-rectify noctua-disparity 
                  noctua-evaluate)
 target_compile_definitions(pipeline_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                            NOCTUA_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Hostile inputs (issue 20): deep/huge JSON, FIFOs, bombs, bad numbers and names, through the real tools.
+noctua_add_test(hostile_input_cli_test SOURCES hostile_input_cli_test.cpp LIBS cli_helpers noctua_io)
+add_dependencies(hostile_input_cli_test noctua-disparity noctua-filter noctua-detect noctua-calibrate)
+target_compile_definitions(hostile_input_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

@@ -156,11 +156,13 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const stereo::Matc
   std::string started = app::utc_now_iso8601();
   const io::Frame& f = job.seq.frames[i];
   const OptionSet& o = tool.options();
-  cv::Mat left = io::read_image(f.left), right = io::read_image(f.right);
-  if (left.size() != right.size())
+  // Headers first: a decompression bomb on one side is refused before it is decoded.
+  const io::ImageInfo li = io::probe_image(f.left), ri = io::probe_image(f.right);
+  if (li.width != ri.width || li.height != ri.height)
     throw_usage("", f.right, "", "",
-                "size " + std::to_string(right.cols) + "x" + std::to_string(right.rows) + " differs from left " +
-                    f.left + " (" + std::to_string(left.cols) + "x" + std::to_string(left.rows) + ")");
+                "size " + std::to_string(ri.width) + "x" + std::to_string(ri.height) + " differs from left " +
+                    f.left + " (" + std::to_string(li.width) + "x" + std::to_string(li.height) + ")");
+  cv::Mat left = io::read_image(f.left), right = io::read_image(f.right);
   std::optional<io::CameraModel> camera;  // from the rectifier's sidecar when there is one
   if (auto side = io::read_sidecar(f.left); side && side->contains("camera") && !(*side)["camera"].is_null())
     camera = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(f.left));
