@@ -1,5 +1,7 @@
 #include "io/json_file.hpp"
 
+#include <iostream>
+
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/input_file.hpp"
@@ -47,7 +49,21 @@ nlohmann::json parse_json(const std::string& text, const std::string& source) {
   }
 }
 
+// Standard input, read up to one byte past the limit: a pipe from --print-config
+// is a documented use, and `< /dev/zero` must end at the limit, not at the OOM killer.
+std::string read_stdin_bounded(const std::string& path) {
+  std::string text;
+  char buf[1 << 16];
+  while (text.size() <= kMaxJsonBytes && std::cin.read(buf, sizeof buf).gcount() > 0)
+    text.append(buf, static_cast<size_t>(std::cin.gcount()));
+  if (text.size() > kMaxJsonBytes)
+    throw_usage("", path, "", "", "more than " + std::to_string(kMaxJsonBytes >> 20) +
+                                      " MiB: JSON inputs are limited to " + std::to_string(kMaxJsonBytes >> 20) + " MiB");
+  return text;
+}
+
 nlohmann::json read_json_file(const std::string& path) {
+  if (path == "/dev/stdin") return parse_json(read_stdin_bounded(path), path);
   std::string text;
   try {
     const uint64_t size = check_input_file(path);

@@ -7,7 +7,8 @@
 //   - depth: arrays/objects nested deeper than kMaxJsonDepth (200) are refused by
 //            a bracket pre-scan before the parser (or a later dump / destructor /
 //            flatten, all recursive) sees them;
-//   - kind:  only regular files are opened (a FIFO or /dev/zero is a usage error);
+//   - kind:  only regular files are opened (a FIFO or /dev/zero is a usage error),
+//            except "/dev/stdin": standard input, read up to the size limit;
 //   - numbers out of double range (1e999) and every other library exception are
 //            a usage Error naming the file, never a raw nlohmann exception.
 #include <cstdint>

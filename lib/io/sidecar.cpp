@@ -1,6 +1,7 @@
 #include "io/sidecar.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -17,6 +18,17 @@ std::optional<json> read_sidecar(const std::string& file) {
   if (!file_exists(p)) return std::nullopt;
   json j = read_json_file(p);
   if (!j.is_object()) throw_usage("", p, "", "", "a sidecar must be a JSON object");
+  return j;
+}
+
+std::optional<json> read_level_sidecar(const std::string& file) {
+  auto j = read_sidecar(file);
+  if (j && j->contains("level")) {
+    const json& l = (*j)["level"];
+    const bool ok = l.is_number_unsigned() ? l.get<uint64_t>() <= kMaxLevel
+                                           : l.is_number_integer() && l.get<int64_t>() >= 0 && l.get<int64_t>() <= kMaxLevel;
+    if (!ok) throw_usage("", sidecar_path(file), "level", l.dump(), "must be a whole number in [0, 8]");
+  }
   return j;
 }
 

@@ -14,6 +14,11 @@ std::string sidecar_path(const std::string& file);  // file + ".json"
 
 // The sidecar of `file` if it exists; malformed JSON throws a usage Error naming it.
 std::optional<nlohmann::json> read_sidecar(const std::string& file);
+// The sidecar of `file` as read_sidecar, with its top-level "level" (the pyramid
+// level a disparity is stored at) checked to be a whole number in [0, kMaxLevel]
+// when present: readers then narrow it safely. nullopt without a sidecar.
+std::optional<nlohmann::json> read_level_sidecar(const std::string& file);
+
 // Atomic; adds "schema": kSidecarSchema.
 void write_sidecar(const std::string& file, nlohmann::json sidecar);
 

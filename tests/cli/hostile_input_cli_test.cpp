@@ -125,6 +125,12 @@ TEST_F(hostile_cli_test, FifoDevZeroAndHugeJsonAreRefusedWithoutReading) {
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {"/dev/zero", "not a regular file (a character device)"});
 
+  // A piped config is fine (--print-config | ... --config /dev/stdin); an endless one ends at the limit.
+  r = run({tool_path("noctua-disparity"), p.left, p.right, "--out", dir / "o.exr", "--config", "/dev/stdin"},
+          "/dev/zero", 60);
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"/dev/stdin", "more than 64 MiB"});
+
   r = disparity({"/dev/zero", p.right, "--out", dir / "o.exr"});
   EXPECT_NE(r.exit_code, 0) << r.describe();
   expect_one_line_naming(r, {"/dev/zero", "not a regular file"});

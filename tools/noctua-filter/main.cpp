@@ -195,7 +195,7 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
   const FrameFiles& f = job.frames[i];
   if (!io::file_exists(f.disparity)) throw_usage("noctua-filter", f.disparity, "disparity", f.disparity, "not found");
   const cv::Mat disp = io::read_disparity(f.disparity);
-  const json side = io::read_sidecar(f.disparity).value_or(json::object());
+  const json side = io::read_level_sidecar(f.disparity).value_or(json::object());
   std::vector<std::string> inputs{f.disparity};
   filter::FilterInputs in;
   if (side.contains("camera") && !side["camera"].is_null()) {
@@ -207,7 +207,7 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const json& option
                 "the chain's range/temporal filters need the disparity's camera model");
   if (job.needs & filter::kNeedCoarse) {
     in.coarse = io::read_disparity(f.coarse);
-    in.coarse_scale = coarse_scale(side, io::read_sidecar(f.coarse).value_or(json::object()));
+    in.coarse_scale = coarse_scale(side, io::read_level_sidecar(f.coarse).value_or(json::object()));
     inputs.push_back(f.coarse);
   }
   if (job.needs & filter::kNeedRight) in.right = io::read_disparity(f.right), inputs.push_back(f.right);

@@ -205,6 +205,18 @@ TEST(HostileSidecar, ImplausibleCameraValuesNameKeyAndValue) {
   }
 }
 
+TEST(HostileSidecar, StoredLevelIsCheckedBeforeNarrowing) {
+  TempDir dir;
+  write_bytes(dir.file("d.exr"), "x");
+  for (const std::string v : {"4294967296", "-1", "9", "\"2\"", "1.5"}) {
+    write_bytes(dir.file("d.exr.json"), "{\"level\": " + v + "}");
+    EXPECT_CONTAINS(error_message([&] { read_level_sidecar(dir.file("d.exr")); }, ExitCode::kUsage),
+                    dir.file("d.exr.json") + ": level = " + v + ": must be a whole number in [0, 8]");
+  }
+  write_bytes(dir.file("d.exr.json"), "{\"level\": 3}");
+  EXPECT_EQ((*read_level_sidecar(dir.file("d.exr")))["level"], 3);
+}
+
 TEST(HostileObjectReader, IntegersOutsideIntAreRefused) {
   const json j = {{"seed", 4294967296LL}, {"n", -4294967296LL}};
   ObjectReader r(j, "scene.json", "");
