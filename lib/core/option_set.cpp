@@ -51,11 +51,15 @@ std::optional<std::string> out_of_range(const OptionSpec& spec, const json& v) {
   double lo = spec.min.value_or(-std::numeric_limits<double>::infinity());
   double hi = spec.max.value_or(std::numeric_limits<double>::infinity());
   if (spec.type == OptionType::kInt) lo = std::max<double>(lo, INT_MIN), hi = std::min<double>(hi, INT_MAX);
-  // Integers are compared exactly: 2^53 + 1 must not round into range.
   bool inside = x >= lo && x <= hi;
-  if (inside && spec.type == OptionType::kInt && v.is_number_unsigned()) inside = hi >= 0 && v.get<unsigned long long>() <= static_cast<unsigned long long>(hi);
-  else if (inside && spec.type == OptionType::kInt && v.is_number_integer()) inside = v.get<long long>() >= static_cast<long long>(std::ceil(lo)) &&
-                                                     v.get<long long>() <= static_cast<long long>(std::floor(hi));
+  // Integers are compared exactly: 2^53 + 1 must not round into range.
+  if (inside && spec.type == OptionType::kInt) {
+    const auto lo_i = static_cast<long long>(std::ceil(lo)), hi_i = static_cast<long long>(std::floor(hi));
+    if (v.is_number_unsigned())
+      inside = hi_i >= 0 && v.get<unsigned long long>() <= static_cast<unsigned long long>(hi_i);
+    else if (v.is_number_integer())
+      inside = v.get<long long>() >= lo_i && v.get<long long>() <= hi_i;
+  }
   if (inside) return std::nullopt;
   auto bound = [&](double b) {
     if (std::isinf(b)) return std::string(b < 0 ? "-inf" : "inf");
