@@ -21,14 +21,16 @@ std::optional<json> read_sidecar(const std::string& file) {
   return j;
 }
 
+int checked_level(const json& v, const std::string& source, const std::string& key) {
+  const bool ok = v.is_number_unsigned() ? v.get<uint64_t>() <= kMaxLevel
+                                         : v.is_number_integer() && v.get<int64_t>() >= 0 && v.get<int64_t>() <= kMaxLevel;
+  if (!ok) throw_usage("", source, key, v.dump(), "must be a whole number in [0, 8]");
+  return v.get<int>();
+}
+
 std::optional<json> read_level_sidecar(const std::string& file) {
   auto j = read_sidecar(file);
-  if (j && j->contains("level")) {
-    const json& l = (*j)["level"];
-    const bool ok = l.is_number_unsigned() ? l.get<uint64_t>() <= kMaxLevel
-                                           : l.is_number_integer() && l.get<int64_t>() >= 0 && l.get<int64_t>() <= kMaxLevel;
-    if (!ok) throw_usage("", sidecar_path(file), "level", l.dump(), "must be a whole number in [0, 8]");
-  }
+  if (j && j->contains("level")) checked_level((*j)["level"], sidecar_path(file), "level");
   return j;
 }
 

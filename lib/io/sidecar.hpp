@@ -14,6 +14,10 @@ std::string sidecar_path(const std::string& file);  // file + ".json"
 
 // The sidecar of `file` if it exists; malformed JSON throws a usage Error naming it.
 std::optional<nlohmann::json> read_sidecar(const std::string& file);
+// A pyramid level read from a file: a whole number in [0, kMaxLevel], checked
+// before narrowing; usage Error "<source>: <key> = <value>: must be ...".
+int checked_level(const nlohmann::json& v, const std::string& source, const std::string& key);
+
 // The sidecar of `file` as read_sidecar, with its top-level "level" (the pyramid
 // level a disparity is stored at) checked to be a whole number in [0, kMaxLevel]
 // when present: readers then narrow it safely. nullopt without a sidecar.

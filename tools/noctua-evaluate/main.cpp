@@ -166,10 +166,7 @@ int sidecar_level(const std::string& file, int given) {
   if (given >= 0) return given;
   const auto side = io::read_sidecar(file);
   if (!side || !side->contains("camera") || !(*side)["camera"].contains("level")) return 0;
-  const json& l = (*side)["camera"]["level"];
-  if (!l.is_number_integer() || l.get<int>() < 0)
-    throw_usage("", io::sidecar_path(file), "camera.level", l.dump(), "must be an integer >= 0");
-  return l.get<int>();
+  return io::checked_level((*side)["camera"]["level"], io::sidecar_path(file), "camera.level");
 }
 
 Scored score(const Item& it, const OptionSet& o) {

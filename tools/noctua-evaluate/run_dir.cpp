@@ -113,7 +113,8 @@ cv::Mat thumbnail(const cv::Mat& img, int width) {
 int file_level(const std::string& file) {
   const auto side = io::read_sidecar(file);
   if (!side || !side->contains("camera") || !(*side)["camera"].is_object()) return 0;
-  return (*side)["camera"].value("level", 0);
+  const json& camera = (*side)["camera"];
+  return camera.contains("level") ? io::checked_level(camera["level"], io::sidecar_path(file), "camera.level") : 0;
 }
 
 // Ground truth at the estimate's level (2x2 strict reduction per level, as the evaluation does).
