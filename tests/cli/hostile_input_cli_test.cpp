@@ -103,6 +103,15 @@ TEST_F(hostile_cli_test, DeepJsonConfigManifestAndSidecarFailCleanly) {
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {m, "nested deeper than 200 levels"});
 
+  fs::create_directories(dir / "disp");
+  io::write_disparity(dir / "disp/000.exr", cv::Mat(kH, kW, CV_32FC1, cv::Scalar(4.f)),
+                      io::DisparityEncoding::float_exr());
+  inputs.add(dir / "disp");
+  const std::string boxes = write("boxes.json", "{\"frames\": " + deep_object(20000) + "}");
+  r = tool("noctua-detect", {"--input", dir / "disp", "--boxes", boxes, "--out", dir / "det"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {boxes, "nested deeper than 200 levels"});
+
   // A corrupt sidecar is that frame's error: the batch goes on and exits 3.
   write_sequence(dir / "seq", 2, kW, kH);
   const std::string side = write("seq/left/000.png.json", deep_object(20000));
