@@ -189,10 +189,9 @@ void OptionSet::set_checked(const OptionSpec& spec, const json& v, const std::st
     throw_usage(source, "", spec.key, value.get<std::string>(),
                 "not valid UTF-8: Noctua's JSON sidecars and logs cannot hold it (rename the file)");
   // get_int reads an int: a wider value would wrap (4294967296 -> 0), so it is
-  // refused before it is stored. The declared range is reported by violations().
+  // refused before it is stored. Values inside int are range-checked by violations().
   if (spec.type == OptionType::kInt && !fits_int(value))
-    throw_usage(source, "", spec.key, show(v),
-                "must be in [" + std::to_string(INT_MIN) + ", " + std::to_string(INT_MAX) + "]");
+    throw_usage(source, "", spec.key, show(v), out_of_range(spec, value).value_or("does not fit an int"));
   values_[spec.key] = value;
 }
 
@@ -254,18 +253,9 @@ std::vector<std::string> OptionSet::violations() const {
   std::vector<std::string> out;
   for (const auto& s : specs_) {
     const json& v = value(s.key);
-    if (v.is_number()) {
-      double x = v.get<double>();
-      if (!std::isfinite(x)) {
-        out.push_back(s.key + " = " + show(v) + ": must be a finite number");
-        continue;
-      }
-      if ((s.min && x < *s.min) || (s.max && x > *s.max)) {
-        std::ostringstream m;
-        m << s.key << " = " << show(v) << ": must be in [" << (s.min ? json(*s.min).dump() : "-inf")
-          << ", " << (s.max ? json(*s.max).dump() : "inf") << "]";
-        out.push_back(m.str());
-      }
+    if (auto why = out_of_range(s, v)) {
+      out.push_back(s.key + " = " + show(v) + ": " + *why);
+      continue;
     }
     if (v.is_string() && !s.choices.empty() &&
         std::find(s.choices.begin(), s.choices.end(), v.get<std::string>()) == s.choices.end()) {

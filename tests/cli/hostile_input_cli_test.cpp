@@ -161,7 +161,7 @@ TEST_F(hostile_cli_test, NumbersOutOfRangeAreUsageErrors) {
   for (const std::string threads : {"70000", "1025", "4294967296", "-1"}) {
     RunResult r = disparity({p.left, p.right, "--out", dir / "o.exr", "--threads", threads});
     EXPECT_EQ(r.exit_code, 2) << r.describe();
-    expect_one_line_naming(r, {"threads = " + threads});
+    expect_one_line_naming(r, {"threads = " + threads, "must be in [0, 1024]"});
   }
   EXPECT_FALSE(exists(dir / "o.exr"));
 
