@@ -130,6 +130,10 @@ TEST_F(hostile_cli_test, FifoDevZeroAndHugeJsonAreRefusedWithoutReading) {
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {fifo, "not a regular file (a FIFO)"});
 
+  r = tool("noctua-calibrate", {"--import.format", "middlebury", "--import.from", fifo, "--out", dir / "x.json"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {fifo, "not a regular file (a FIFO)"});
+
   r = disparity({"--manifest", "/dev/zero", "--out", dir / "o"});
   EXPECT_EQ(r.exit_code, 2) << r.describe();
   expect_one_line_naming(r, {"/dev/zero", "not a regular file (a character device)"});
