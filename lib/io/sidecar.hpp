@@ -14,6 +14,22 @@ std::string sidecar_path(const std::string& file);  // file + ".json"
 
 // The sidecar of `file` if it exists; malformed JSON throws a usage Error naming it.
 std::optional<nlohmann::json> read_sidecar(const std::string& file);
+// A pyramid level read from a file: a whole number in [0, kMaxLevel], checked
+// before narrowing; usage Error "<source>: <key> = <value>: must be ...".
+int checked_level(const nlohmann::json& v, const std::string& source, const std::string& key);
+
+// The sidecar of `file` as read_sidecar, with its top-level "level" (the pyramid
+// level a disparity is stored at) checked to be a whole number in [0, kMaxLevel]
+// when present: readers then narrow it safely. nullopt without a sidecar.
+std::optional<nlohmann::json> read_level_sidecar(const std::string& file);
+
+// Bounds of CameraModel::from_json.
+inline constexpr double kMaxCameraSide = 32768;  // px (as the calibration importers)
+inline constexpr double kMaxFocalPx = 1e6;       // px: a 1e6 px focal length is a telescope
+inline constexpr double kMinBaselineM = 1e-4;    // 0.1 mm
+inline constexpr double kMaxBaselineM = 100;     // m
+inline constexpr double kMaxLevel = 8;
+
 // Atomic; adds "schema": kSidecarSchema and the "file" block {"bytes", "sha256"} of
 // `file`, which must be written (committed) first: image and sidecar then form one
 // unit, and a file replaced after its sidecar (a run killed between the two) no
@@ -40,8 +56,13 @@ struct CameraModel {
   int level = 0;          // pyramid level: values are L0 values / 2^level
 
   nlohmann::json to_json() const;
-  // Validates every field (finite, fx, fy > 0, baseline_m > 0, size > 0, level >= 0);
-  // throws a usage Error "<source>: camera.<key> = <value>: <why>".
+  // The one place camera values read from a file are bounded. Every field must be
+  // finite and plausible:
+  //   width, height  whole, [1, kMaxCameraSide]     fx, fy   (0, kMaxFocalPx] px
+  //   cx             [-width, 2 width]              cy       [-height, 2 height]
+  //   baseline_m     [kMinBaselineM, kMaxBaselineM] doffs    [-width, width] px
+  //   level          whole, [0, kMaxLevel]
+  // Throws a usage Error "<source>: camera.<key> = <value>: must be in ...".
   static CameraModel from_json(const nlohmann::json& j, const std::string& source);
   double depth_from_disparity(double d) const { return fx * baseline_m / (d + doffs); }
 };

@@ -130,3 +130,7 @@ noctua_add_test(resume_fault_cli_test SOURCES resume_fault_cli_test.cpp LIBS cli
 add_dependencies(resume_fault_cli_test noctua-rectify noctua-disparity noctua-filter)
 target_include_directories(resume_fault_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/unit/calib)
 target_compile_definitions(resume_fault_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+# Hostile inputs (issue 20): deep/huge JSON, FIFOs, bombs, bad numbers and names, through the real tools.
+noctua_add_test(hostile_input_cli_test SOURCES hostile_input_cli_test.cpp LIBS cli_helpers noctua_io)
+add_dependencies(hostile_input_cli_test noctua-disparity noctua-filter noctua-detect noctua-calibrate)
+target_compile_definitions(hostile_input_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

@@ -41,7 +41,7 @@ void declare(app::Tool& tool) {
   opt({"range_source", OptionType::kString, "manifest", "",
        "Where max_disparity comes from: a frame's manifest max_disparity when it has one, or always the option",
        std::nullopt, std::nullopt, {"manifest", "option"}});
-  opt({"format", OptionType::kString, "exr", "", "Output encoding: float EXR, float PFM, KITTI 16-bit PNG",
+  opt({"format", OptionType::kString, "exr", "", "Output encoding: float EXR, float PFM, KITTI 16-bit PNG (d*256, 0 invalid, a valid 0 as 1/256)",
        std::nullopt, std::nullopt, {"exr", "pfm", "kitti-png"}});
   opt({"preview", OptionType::kBool, false, "", "Also write <id>.preview.png, colour-mapped with a legend"});
   opt({"levels", OptionType::kString, "0", "",
@@ -156,11 +156,13 @@ json process_frame(app::Tool& tool, const Job& job, size_t i, const stereo::Matc
   std::string started = app::utc_now_iso8601();
   const io::Frame& f = job.seq.frames[i];
   const OptionSet& o = tool.options();
-  cv::Mat left = io::read_image(f.left), right = io::read_image(f.right);
-  if (left.size() != right.size())
+  // Headers first: a decompression bomb on one side is refused before it is decoded.
+  const io::ImageInfo li = io::probe_image(f.left), ri = io::probe_image(f.right);
+  if (li.width != ri.width || li.height != ri.height)
     throw_usage("", f.right, "", "",
-                "size " + std::to_string(right.cols) + "x" + std::to_string(right.rows) + " differs from left " +
-                    f.left + " (" + std::to_string(left.cols) + "x" + std::to_string(left.rows) + ")");
+                "size " + std::to_string(ri.width) + "x" + std::to_string(ri.height) + " differs from left " +
+                    f.left + " (" + std::to_string(li.width) + "x" + std::to_string(li.height) + ")");
+  cv::Mat left = io::read_image(f.left), right = io::read_image(f.right);
   std::optional<io::CameraModel> camera;  // from the rectifier's sidecar when there is one
   if (auto side = io::read_sidecar(f.left); side && side->contains("camera") && !(*side)["camera"].is_null())
     camera = io::CameraModel::from_json((*side)["camera"], io::sidecar_path(f.left));
@@ -290,6 +292,14 @@ int run(int argc, char** argv) {
   Job job;
   job.seq = !o.get_string("manifest").empty() ? io::read_manifest(o.get_string("manifest"))
                                               : io::sequence_from_globs(o.get_string("left"), o.get_string("right"));
+  if (o.get_string("range_source") == "manifest")  // a manifest value stands in for the option: same range
+    for (const auto& f : job.seq.frames)
+      if (f.max_disparity) {
+        o.check_value("max_disparity", *f.max_disparity, job.seq.source + ": frame " + f.id);
+        if (*f.max_disparity <= o.get_int("min_disparity"))
+          throw_usage(job.seq.source + ": frame " + f.id, "", "max_disparity", std::to_string(*f.max_disparity),
+                      "must exceed min_disparity (" + std::to_string(o.get_int("min_disparity")) + ")");
+      }
   job.out = o.get_string("out");
   job.ext = io::extension_for_format(o.get_string("format"));
   job.levels = stereo::parse_levels(o.get_string("levels"), "levels");
