@@ -78,8 +78,6 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
     }
     todo.push_back(i);
   }
-  tool.lock_output_dirs(spec.io.output_dirs);  // after the checks above, before the first write
-  // Temporary files of a killed earlier run are garbage: clear them once per directory.
   // An output named like a temporary file could be taken for one, and one whose
   // sidecar's name would not fit in a directory entry would be written without it:
   // both refused before anything is written.
@@ -99,6 +97,8 @@ BatchResult run_batch(Tool& tool, const BatchSpec& spec) {
                " bytes; shorten the frame id");
       dirs.insert(std::filesystem::path(o).parent_path().string());
     }
+  tool.lock_output_dirs(spec.io.output_dirs);  // after every check above, before the first write
+  // Temporary files of a killed earlier run are garbage: clear them once per directory.
   int stale = 0;
   for (const auto& d : dirs) stale += io::remove_stale_temps(d);
   if (stale) tool.log().info("removed " + std::to_string(stale) + " temporary files of an interrupted run");

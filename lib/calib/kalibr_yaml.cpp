@@ -62,7 +62,7 @@ std::string export_kalibr(const Calibration& c) {
   return s.str();
 }
 
-Calibration import_kalibr(const TextFile& f) {
+static Calibration read_kalibr(const TextFile& f) {
   cv::FileStorage fs = open_yaml(f.text, f.path);
   Calibration c;
   c.source = {{"imported", "kalibr"}};
@@ -80,6 +80,10 @@ Calibration import_kalibr(const TextFile& f) {
   validate_calibration(c, f.path);
   if (c.stereo()) c.rect = compute_rectification(c, 0.0, c.left.size);
   return c;
+}
+
+Calibration import_kalibr(const TextFile& f) {
+  return guard_yaml(f.path, [&] { return read_kalibr(f); });
 }
 
 }  // namespace noctua::calib

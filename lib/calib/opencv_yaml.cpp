@@ -59,7 +59,25 @@ cv::FileNode find(const std::vector<cv::FileStorage>& fs, std::initializer_list<
   return cv::FileNode();
 }
 
+// A calibration matrix is at most 4x4 (or 1x14 coefficients): anything larger is
+// refused before `n >> m` allocates rows x cols as the file declares them.
+constexpr int kMaxMatrixEntries = 64;
+
+std::string shown(const cv::FileNode& n) {
+  if (n.isInt()) return std::to_string(static_cast<int>(n));
+  if (n.isReal()) return yaml_number(static_cast<double>(n));
+  return n.isString() ? n.string() : "?";
+}
+
 cv::Mat matrix(const cv::FileNode& n, const std::string& source, const std::string& key, int rows, int cols) {
+  if (n.isMap()) {
+    const cv::FileNode r = n["rows"], c = n["cols"];
+    const double nr = r.isInt() || r.isReal() ? static_cast<double>(r) : -1;
+    const double nc = c.isInt() || c.isReal() ? static_cast<double>(c) : -1;
+    if (!(nr >= 0 && nc >= 0 && nr * nc <= kMaxMatrixEntries))
+      throw_usage("", source, key, shown(r) + "x" + shown(c),
+                  "not a calibration matrix (rows x cols at most " + std::to_string(kMaxMatrixEntries) + ")");
+  }
   cv::Mat m;
   try {
     n >> m;
@@ -76,7 +94,7 @@ cv::Mat matrix(const cv::FileNode& n, const std::string& source, const std::stri
 
 }  // namespace
 
-Calibration import_opencv_yaml(const std::vector<TextFile>& files, const ImportOptions& o) {
+static Calibration read_opencv_yaml(const std::vector<TextFile>& files, const ImportOptions& o) {
   std::vector<cv::FileStorage> fs;
   std::string source;
   for (const auto& f : files) fs.push_back(open_yaml(f.text, f.path)), source += (source.empty() ? "" : "+") + f.path;
@@ -127,6 +145,10 @@ std::string export_opencv_yaml(const Calibration& c) {
        << cv::Mat(c.rect.P2) << "Q" << cv::Mat(c.rect.Q);
   }
   return fs.releaseAndGetString();
+}
+
+Calibration import_opencv_yaml(const std::vector<TextFile>& files, const ImportOptions& o) {
+  return guard_yaml(files.empty() ? std::string() : files[0].path, [&] { return read_opencv_yaml(files, o); });
 }
 
 }  // namespace noctua::calib

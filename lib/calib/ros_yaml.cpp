@@ -77,7 +77,7 @@ std::pair<std::string, std::string> export_ros(const Calibration& c) {
   return {camera_info(c.left, "left", c.rect.R1, c.rect.P1), camera_info(*c.right, "right", c.rect.R2, c.rect.P2)};
 }
 
-Calibration import_ros(const TextFile& left, const TextFile* right) {
+static Calibration read_ros(const TextFile& left, const TextFile* right) {
   RosCamera l = parse(left);
   Calibration c;
   c.source = {{"imported", "ros"}};
@@ -97,6 +97,10 @@ Calibration import_ros(const TextFile& left, const TextFile* right) {
   validate_calibration(c, source);
   if (c.stereo()) c.rect = compute_rectification(c, 0.0, c.left.size);
   return c;
+}
+
+Calibration import_ros(const TextFile& left, const TextFile* right) {
+  return guard_yaml(left.path, [&] { return read_ros(left, right); });
 }
 
 }  // namespace noctua::calib

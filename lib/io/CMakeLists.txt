@@ -1,6 +1,7 @@
 add_library(noctua_io STATIC
   atomic_file.cpp
   disparity_codec.cpp
+  exr_check.cpp
   image_io.cpp
   input_file.cpp
   json_file.cpp

@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "io/file_extension.hpp"
 #include "io/atomic_file.hpp"
+#include "io/exr_check.hpp"
 #include "io/input_file.hpp"
 #include "io/netpbm.hpp"
 #include "io/png_check.hpp"
@@ -55,6 +56,7 @@ int bytes_per_sample(int depth) { return depth == CV_8U ? 1 : depth == CV_16U ? 
 std::unique_ptr<OIIO::ImageInput> open_input(const std::string& path) {
   check_image_file(path);
   check_png_structure(path);
+  check_exr_header(path);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw_runtime("", path, "cannot read image: " + one_line(OIIO::geterror()));
   const OIIO::ImageSpec& s = in->spec();

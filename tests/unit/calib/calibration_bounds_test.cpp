@@ -1,5 +1,5 @@
 // Image sizes that OpenCV cannot count in int are refused by validate_calibration
-// (every importer runs it before rectifying), not overflowed. Found by fuzzing
+// (every calibration is checked by it before rectifying), not overflowed. Found by fuzzing
 // (tests/fuzz/findings/calib_middlebury/height-19881988-area-int-overflow.txt).
 #include <gtest/gtest.h>
 
@@ -12,12 +12,13 @@ namespace noctua::calib {
 namespace {
 using noctua::test::error_message;
 
-TEST(CalibrationBounds, MiddleburyImageTooLargeForOpenCv) {
-  const std::string text =
-      "cam0=[3997.684 0 1176.728; 0 3997.684 1011.728; 0 0 1]\ncam1=[3997.684 0 1307.839; 0 3997.684 1011.728; 0 0 1]\n"
-      "doffs=131.111\nbaseline=193.001\nwidth=2964\nheight=19881988\n";
-  EXPECT_CONTAINS(error_message([&] { import_middlebury({"calib.txt", text}); }, ExitCode::kUsage),
-                  "calib.txt: cameras.left.size = 2964x19881988: image size must be at most 100000 px a side");
+// The importers bound sizes themselves (formats_test); a calibration JSON written by
+// hand reaches validate_calibration directly.
+TEST(CalibrationBounds, ASideTooLargeForOpenCv) {
+  Calibration c = synth::truth_rig();
+  c.left.size = c.right->size = cv::Size(2964, 19881988);
+  EXPECT_CONTAINS(error_message([&] { validate_calibration(c, "rig.json"); }, ExitCode::kUsage),
+                  "rig.json: cameras.left.size = 2964x19881988: image size must be at most 100000 px a side");
 }
 
 TEST(CalibrationBounds, PixelCountBeyondInt) {

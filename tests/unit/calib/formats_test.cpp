@@ -162,6 +162,22 @@ TEST(Formats, CorruptYamlNamesTheFile) {
   EXPECT_CONTAINS(m, "chain.yaml: cam0.camera_model = omni");
 }
 
+// cv::FileNode throws on a node of the wrong kind, cv::FileStorage on some garbled
+// text, and `node >> Mat` allocates the declared rows x cols: each importer turns
+// all of them into one usage Error naming the file (found by tests/fuzz).
+TEST(Formats, YamlOfTheWrongShapeIsOneUsageError) {
+  const std::string seq = "- 1\n- 2\n";
+  EXPECT_CONTAINS(error_message([&] { import_ros({"seq.yaml", seq}, nullptr); }, ExitCode::kUsage), "seq.yaml: ");
+  EXPECT_CONTAINS(error_message([&] { import_ros({"l.yaml", "camera_matrix: 5\n"}, nullptr); }, ExitCode::kUsage),
+                  "l.yaml: ");
+  EXPECT_CONTAINS(error_message([&] { import_kalibr({"chain.yaml", "cam0: 5\n"}); }, ExitCode::kUsage), "chain.yaml: ");
+  EXPECT_CONTAINS(error_message([&] { import_opencv_yaml({{"seq.yml", seq}}, {}); }, ExitCode::kUsage), "seq.yml: ");
+  const std::string huge =
+      "imageSize: [640, 480]\nM1: !!opencv-matrix\n   rows: 100000\n   cols: 100000\n   dt: d\n   data: [1.]\n";
+  EXPECT_CONTAINS(error_message([&] { import_opencv_yaml({{"huge.yml", huge}}, {}); }, ExitCode::kUsage),
+                  "huge.yml: M1 camera matrix = 100000x100000: not a calibration matrix (rows x cols at most 64)");
+}
+
 TEST(Formats, MiddleburyCalibTxt) {
   const std::string text =
       "cam0=[3997.684 0 1176.728; 0 3997.684 1011.728; 0 0 1]\ncam1=[3997.684 0 1307.839; 0 3997.684 1011.728; 0 0 1]\n"
