@@ -51,7 +51,25 @@ class HeaderReader {
     in_.seekg(static_cast<std::streamoff>(n), std::ios::cur);
     pos_ += n;
   }
-  uint64_t pos() const { return pos_; }
+  // A chlist: entries of a name and 16 bytes, up to an empty name. Returns the count.
+  int channel_list() {
+    int count = 0;
+    for (std::string c = text(); !c.empty(); c = text()) {
+      skip(16);
+      if (++count > kMaxAttributes) fail("more than " + std::to_string(kMaxAttributes) + " channels");
+    }
+    return count;
+  }
+  // A stringvector of `size` bytes: strings each with a 4-byte length before it.
+  void string_vector(uint64_t size) {
+    const uint64_t end = pos_ + size;
+    if (size > size_ - pos_) fail("attribute of " + std::to_string(size) + " bytes runs past the end of the file");
+    while (pos_ < end) {
+      const int32_t len = static_cast<int32_t>(le32(bytes(4).data()));
+      if (len < 0) fail("string of negative length");
+      skip(static_cast<uint64_t>(len));
+    }
+  }
 
  private:
   const std::string& path_;
@@ -59,16 +77,17 @@ class HeaderReader {
   uint64_t size_, pos_ = 8;  // after magic and version
 };
 
-// Channels in a chlist value: NUL-terminated names each followed by 16 bytes.
-int count_channels(const std::vector<unsigned char>& v) {
-  int n = 0;
-  size_t i = 0;
-  while (i < v.size() && v[i] != 0) {
-    while (i < v.size() && v[i] != 0) ++i;
-    i += 1 + 16;
-    ++n;
-  }
-  return n;
+// Bytes OpenEXR reads for an attribute type of fixed layout; 0 for the others.
+uint64_t fixed_size(const std::string& type) {
+  static const std::pair<const char*, uint64_t> kSizes[] = {
+      {"box2f", 16},  {"chromaticities", 32}, {"compression", 1}, {"deepImageState", 1}, {"double", 8},
+      {"envmap", 1},  {"float", 4},           {"int", 4},         {"keycode", 28},       {"lineOrder", 1},
+      {"m33d", 72},   {"m33f", 36},           {"m44d", 128},      {"m44f", 64},          {"rational", 8},
+      {"tiledesc", 9}, {"timecode", 8},       {"v2d", 16},        {"v2f", 8},            {"v2i", 8},
+      {"v3d", 24},    {"v3f", 12},            {"v3i", 12}};
+  for (const auto& [name, bytes] : kSizes)
+    if (type == name) return bytes;
+  return 0;
 }
 
 }  // namespace
@@ -92,19 +111,31 @@ void check_exr_header(const std::string& path) {
     for (; !name.empty(); name = r.text()) {
       if (++attributes > kMaxAttributes) r.fail("more than " + std::to_string(kMaxAttributes) + " attributes");
       const std::string type = r.text();
-      const std::vector<unsigned char> sz = r.bytes(4);
-      const int32_t n = static_cast<int32_t>(le32(sz.data()));
+      const int32_t n = static_cast<int32_t>(le32(r.bytes(4).data()));
       if (n < 0) r.fail("attribute " + name + " of negative size");
-      if (name == "dataWindow" && type == "box2i" && n == 16) {
+      if (type == "box2i") {
+        // OpenEXR reads a known type by its own layout, whatever the size field
+        // says: the walk has to, or it loses step with the library.
         const auto b = r.bytes(16);
-        const int64_t x0 = int32_t(le32(&b[0])), y0 = int32_t(le32(&b[4]));
-        const int64_t x1 = int32_t(le32(&b[8])), y1 = int32_t(le32(&b[12]));
-        width = x1 - x0 + 1, height = y1 - y0 + 1;
-        if (width <= 0 || height <= 0) r.fail("empty data window");
-      } else if (name == "channels" && type == "chlist") {
-        channels = count_channels(r.bytes(static_cast<uint64_t>(n)));
+        if (name == "dataWindow") {
+          const int64_t x0 = int32_t(le32(&b[0])), y0 = int32_t(le32(&b[4]));
+          const int64_t x1 = int32_t(le32(&b[8])), y1 = int32_t(le32(&b[12]));
+          width = x1 - x0 + 1, height = y1 - y0 + 1;
+          if (width <= 0 || height <= 0) r.fail("empty data window");
+        }
+      } else if (type == "chlist") {
+        channels = r.channel_list();
+      } else if (type == "preview") {
+        const auto wh = r.bytes(8);
+        const uint64_t pixels = uint64_t(le32(&wh[0])) * le32(&wh[4]);  // RGBA8 each; < 2^64
+        if (pixels > size / 4) r.fail("preview of " + std::to_string(pixels) + " pixels runs past the end of the file");
+        r.skip(pixels * 4);
+      } else if (type == "stringvector") {
+        r.string_vector(static_cast<uint64_t>(n));
+      } else if (auto fixed = fixed_size(type)) {
+        r.skip(fixed);
       } else {
-        r.skip(static_cast<uint64_t>(n));
+        r.skip(static_cast<uint64_t>(n));  // string, floatvector, idmanifest, opaque: as declared
       }
     }
     if (width > 0 && height > 0) {

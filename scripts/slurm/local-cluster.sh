@@ -22,24 +22,19 @@ action="$1" dir="$2"
 
 scaled() { awk -v n="$1" -v s="${NOCTUA_TEST_TIMEOUT_SCALE:-1}" 'BEGIN { n *= s; printf "%d", n == int(n) ? n : int(n) + 1 }'; }
 
-# Field 22 of /proc/PID/stat (the start time in ticks since boot): a pid and its
-# start time name one process for good.
-start_time() {
-  local s
+# Field N of /proc/PID/stat after the command name (which may hold spaces): 22 is
+# the start time in ticks since boot (a pid and its start time name one process
+# for good), 5 the process group.
+stat_field() {
+  local s n=$(($2 - 2))
   s="$(cat "/proc/$1/stat" 2>/dev/null)" || return 1
   s="${s##*) }"
   # shellcheck disable=SC2086
   set -- $s
-  echo "${20}"
+  echo "${!n}"
 }
-pgrp_of() {
-  local s
-  s="$(cat "/proc/$1/stat" 2>/dev/null)" || return 1
-  s="${s##*) }"
-  # shellcheck disable=SC2086
-  set -- $s
-  echo "$3"
-}
+start_time() { stat_field "$1" 22; }
+pgrp_of() { stat_field "$1" 5; }
 # Sessions of the job steps of the cluster in DIR: slurmstepd runs each step in
 # a session of its own, outside the daemons' group, with the cluster's SLURM_CONF
 # (inherited from slurmd) in its environment.

@@ -6,6 +6,7 @@
 set(fuzz_flags -fsanitize=${NOCTUA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
 add_library(noctua_fuzz_input OBJECT fuzz_input.cpp)
 target_compile_options(noctua_fuzz_input PRIVATE ${fuzz_flags})
+target_link_libraries(noctua_fuzz_input PRIVATE noctua_core)
 
 set(fuzz_targets "")
 function(noctua_add_fuzzer name)

@@ -14,6 +14,8 @@
 #include <string_view>
 #include <utility>
 
+#include "core/error.hpp"
+
 namespace noctua::fuzz {
 
 // Writes `data` to this process's temp file `<dir>/noctua-fuzz-<pid>-<slot><ext>`
@@ -29,6 +31,19 @@ struct SplitInput {
   bool has_second = false;
 };
 SplitInput split_input(std::string_view data);
+
+// Runs each call in turn; a noctua::Error (the documented failure) ends that call
+// only, anything else escapes to libFuzzer.
+template <class... Calls>
+void each_may_fail(Calls&&... calls) {
+  auto one = [](auto&& call) {
+    try {
+      call();
+    } catch (const Error&) {
+    }
+  };
+  (one(calls), ...);
+}
 
 inline std::string_view as_text(const uint8_t* data, size_t size) {
   return {reinterpret_cast<const char*>(data), size};

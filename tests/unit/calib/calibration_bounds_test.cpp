@@ -1,6 +1,6 @@
 // Image sizes that OpenCV cannot count in int are refused by validate_calibration
 // (every calibration is checked by it before rectifying), not overflowed. Found by fuzzing
-// (tests/fuzz/findings/calib_middlebury/height-19881988-area-int-overflow.txt).
+// (tests/fuzz/corpus/calib_middlebury/finding-height-19881988-area-int-overflow.txt).
 #include <gtest/gtest.h>
 
 #include "calib/calibration_formats.hpp"

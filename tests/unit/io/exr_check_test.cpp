@@ -44,18 +44,36 @@ TEST(ExrCheck, NoctuasOwnFilesPass) {
   EXPECT_NO_THROW(check_exr_header(dir.file("not-exr.exr")));  // the decoder reports what it is
 }
 
+// `b` with an attribute of a type OpenEXR does not know (read as declared) first.
+std::string with_opaque_attribute(std::string b, int32_t declared) {
+  std::string a = std::string("x") + '\0' + "opaque" + '\0' + "    ";
+  put_le32(a, a.size() - 4, declared);
+  return b.insert(8, a);
+}
+
 TEST(ExrCheck, AnAttributeLargerThanTheFileIsRefused) {
   TempDir dir;
-  std::string b = small_exr(dir);
-  put_le32(b, size_field(b, "compression", "compression"), 1800000000);
-  write_bytes(dir.file("bomb.exr"), b);
+  write_bytes(dir.file("bomb.exr"), with_opaque_attribute(small_exr(dir), 1800000000));
   std::string m = error_message([&] { read_image(dir.file("bomb.exr")); }, ExitCode::kRuntime);
   EXPECT_NE(m.find("bomb.exr: corrupt EXR: attribute of 1800000000 bytes runs past the end of the file"),
             std::string::npos) << m;
-  put_le32(b, size_field(b, "compression", "compression"), -5);
-  write_bytes(dir.file("negative.exr"), b);
+  write_bytes(dir.file("negative.exr"), with_opaque_attribute(small_exr(dir), -5));
   m = error_message([&] { check_exr_header(dir.file("negative.exr")); }, ExitCode::kRuntime);
-  EXPECT_NE(m.find("corrupt EXR: attribute compression of negative size"), std::string::npos) << m;
+  EXPECT_NE(m.find("corrupt EXR: attribute x of negative size"), std::string::npos) << m;
+}
+
+// OpenEXR reads a known type by its layout and ignores the size field: a size that
+// lies must not make the walk lose step (a fuzzer found a 1.8 GB attribute behind one).
+TEST(ExrCheck, TheWalkFollowsKnownTypesAsOpenExrReadsThem) {
+  TempDir dir;
+  std::string b = small_exr(dir);
+  put_le32(b, size_field(b, "compression", "compression"), 1800000000);
+  write_bytes(dir.file("lying-size.exr"), b);
+  EXPECT_NO_THROW(check_exr_header(dir.file("lying-size.exr")));
+  b = small_exr(dir);
+  put_le32(b, size_field(b, "channels", "chlist"), 1);  // the list itself is longer
+  write_bytes(dir.file("short-chlist.exr"), b);
+  EXPECT_NO_THROW(check_exr_header(dir.file("short-chlist.exr")));
 }
 
 TEST(ExrCheck, AHugeDataWindowIsOverTheBudgetBeforeOpening) {
