@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <filesystem>
 #include <thread>
 #include <time.h>
@@ -92,6 +93,36 @@ Stamps recorded_stamps(const io::Frame& f, size_t i, const std::string& path, do
   return s;
 }
 
+// What the original camera reported (a capture sidecar), onto the replayed frame.
+// A recording is user data: a value of the wrong type or range is a usage error
+// naming the sidecar, not a library exception.
+void read_camera_report(const nlohmann::json& s, const std::string& sidecar, RawFrame& f) {
+  auto number = [&](const char* key, double lo, double hi) -> std::optional<double> {
+    if (!s.contains(key) || s.at(key).is_null()) return std::nullopt;
+    const nlohmann::json& v = s.at(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < lo || v.get<double>() > hi)
+      throw_usage("", sidecar, key, v.dump(), "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v.get<double>();
+  };
+  if (s.contains("frame_id")) {
+    if (!s.at("frame_id").is_number_unsigned())
+      throw_usage("", sidecar, "frame_id", s.at("frame_id").dump(), "expected a whole number >= 0");
+    f.frame_id = s.at("frame_id").get<uint64_t>();
+  }
+  if (auto v = number("bit_depth", 1, 16)) {
+    if (*v != std::floor(*v)) throw_usage("", sidecar, "bit_depth", s.at("bit_depth").dump(), "expected a whole number");
+    f.bit_depth = static_cast<int>(*v);
+  }
+  if (s.contains("pixel_format")) {
+    if (!s.at("pixel_format").is_string())
+      throw_usage("", sidecar, "pixel_format", s.at("pixel_format").dump(), "expected a string");
+    f.pixel_format = s.at("pixel_format").get<std::string>();
+  }
+  if (auto v = number("exposure_us", 0, 1e9)) f.exposure_us = *v;
+  if (auto v = number("gain_db", -1e3, 1e3)) f.gain_db = *v;
+  if (auto v = number("temperature_c", -273.15, 1e4)) f.temperature_c = *v;
+}
+
 class ReplaySource : public CameraSource {
  public:
   explicit ReplaySource(const CameraConfig& c) : config_(c) {
@@ -157,15 +188,7 @@ class ReplaySource : public CameraSource {
     f.image = io::read_image(item.path);
     f.bit_depth = f.image.depth() == CV_16U ? 16 : 8;
     f.pixel_format = f.image.channels() == 3 ? "RGB8" : f.image.depth() == CV_16U ? "Mono16" : "Mono8";
-    if (auto s = io::read_sidecar(item.path)) {
-      // What the original camera reported travels with the frame.
-      if (s->contains("frame_id")) f.frame_id = s->at("frame_id").get<uint64_t>();
-      if (s->contains("bit_depth")) f.bit_depth = s->at("bit_depth").get<int>();
-      if (s->contains("pixel_format")) f.pixel_format = s->at("pixel_format").get<std::string>();
-      if (s->contains("exposure_us")) f.exposure_us = s->at("exposure_us").get<double>();
-      if (s->contains("gain_db")) f.gain_db = s->at("gain_db").get<double>();
-      if (s->contains("temperature_c")) f.temperature_c = s->at("temperature_c").get<double>();
-    }
+    if (auto s = io::read_sidecar(item.path)) read_camera_report(*s, io::sidecar_path(item.path), f);
     ++next_;
     if (lockstep_slot_)
       LockStep::instance().advance(*lockstep_slot_, next_ < items_.size() ? offset(items_[next_]) : LockStep::kDone);

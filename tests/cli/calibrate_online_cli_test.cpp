@@ -108,6 +108,22 @@ TEST(cli_test_calibrate_online, RectifiedInputUsesTheSidecarRectification) {
                  dir / "x.json"});
   EXPECT_EQ(r.exit_code, 2);
   expect_one_line_naming(r, {"000.png.json", "camera.level", "level-0"});
+
+  // Values no int holds are refused before narrowing (issue 20).
+  json bad = sidecar(0);
+  bad["camera"]["level"] = 4294967296.0;
+  write_file(dir / "raw/left/000.png.json", bad.dump());
+  r = calibrate({"--online.input", "rectified", "--manifest", d.manifest, "--calibration", d.calibration, "--out",
+                 dir / "x.json"});
+  EXPECT_EQ(r.exit_code, 2);
+  expect_one_line_naming(r, {"000.png.json", "camera.level", "4294967296"});
+  bad = sidecar(0);
+  bad["rectification"]["level0"]["width"] = 1e12;
+  write_file(dir / "raw/left/000.png.json", bad.dump());
+  r = calibrate({"--online.input", "rectified", "--manifest", d.manifest, "--calibration", d.calibration, "--out",
+                 dir / "x.json"});
+  EXPECT_EQ(r.exit_code, 2);
+  expect_one_line_naming(r, {"000.png.json", "rectification.level0.width", "[1, 32768]"});
 }
 
 TEST(cli_test_calibrate_online, CalibratedRigIsLeftAlone) {

@@ -42,7 +42,8 @@ calib::Rectification input_rectification(const io::Frame& f, const calib::Calibr
   auto side = io::read_sidecar(f.left);
   if (!side || !side->contains("rectification")) return r;
   const std::string src = io::sidecar_path(f.left);
-  if (side->contains("camera") && (*side)["camera"].value("level", 0) != 0)
+  if (side->contains("camera") && (*side)["camera"].is_object() && (*side)["camera"].contains("level") &&
+      io::checked_level((*side)["camera"]["level"], src, "camera.level") != 0)
     throw_usage(kTool, src, "camera.level", (*side)["camera"]["level"].dump(),
                 "online re-calibration needs level-0 rectified images (noctua-rectify --level 0)");
   const json& l0 = (*side)["rectification"].value("level0", json());
@@ -51,7 +52,15 @@ calib::Rectification input_rectification(const io::Frame& f, const calib::Calibr
   r.R2 = cv::Matx33d(calib::matrix_from_json(l0.value("R2", json()), 3, 3, src, "rectification.level0.R2"));
   r.P1 = cv::Matx34d(calib::matrix_from_json(l0.value("P1", json()), 3, 4, src, "rectification.level0.P1"));
   r.P2 = cv::Matx34d(calib::matrix_from_json(l0.value("P2", json()), 3, 4, src, "rectification.level0.P2"));
-  r.size = cv::Size(l0.value("width", 0), l0.value("height", 0));
+  auto side_px = [&](const char* key) {  // checked before narrowing, as the importers do
+    if (!l0.contains(key)) return 0;
+    const json& v = l0[key];
+    if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > int64_t(io::kMaxCameraSide))
+      throw_usage(kTool, src, std::string("rectification.level0.") + key, v.dump(),
+                  "expected a whole number of pixels in [1, 32768]");
+    return static_cast<int>(v.get<int64_t>());
+  };
+  r.size = cv::Size(side_px("width"), side_px("height"));
   return r;
 }
 

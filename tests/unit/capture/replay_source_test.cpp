@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "capture/frame_pairing.hpp"
+#include "core/error.hpp"
 #include "io/image_io.hpp"
 #include "io/json_file.hpp"
 #include "io/sidecar.hpp"
@@ -112,6 +113,32 @@ TEST(ReplaySource, AHostClockRecordingReplaysOnTheHostClock) {
   test::TempDir dir;
   auto rec = write_recording(dir, "host", 3000 * kMs);
   expect_recorded_pairing(rec, replay(dir, true));
+}
+
+// A recording is user data: a sidecar value of the wrong type or range is a usage
+// error naming the sidecar and the key, not a JSON-library exception.
+TEST(ReplaySource, ABadSidecarValueIsAUsageErrorNamingIt) {
+  for (const json& bad : {json("fourteen"), json(1e300), json(-3)}) {
+    SCOPED_TRACE(bad.dump());
+    test::TempDir dir;
+    write_recording(dir, "device", 0);
+    const std::string side = io::sidecar_path(dir.file("left/1000.png"));
+    json j = io::read_json_file(side);
+    j["bit_depth"] = bad;
+    io::write_json_atomic(side, j);
+    auto left = open(dir, "left"), right = open(dir, "right");
+    left->start();
+    right->start();
+    try {
+      for (int k = 0; k < 100; ++k) left->next(std::chrono::milliseconds(1)), right->next(std::chrono::milliseconds(1));
+      ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ExitCode::kUsage);
+      EXPECT_NE(std::string(e.what()).find(side + ": bit_depth = " + bad.dump()), std::string::npos) << e.what();
+    }
+    left->stop();
+    right->stop();
+  }
 }
 
 }  // namespace
