@@ -132,5 +132,5 @@ target_include_directories(resume_fault_cli_test PRIVATE ${CMAKE_SOURCE_DIR}/tes
 target_compile_definitions(resume_fault_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
 # Hostile inputs (issue 20): deep/huge JSON, FIFOs, bombs, bad numbers and names, through the real tools.
 noctua_add_test(hostile_input_cli_test SOURCES hostile_input_cli_test.cpp LIBS cli_helpers noctua_io)
-add_dependencies(hostile_input_cli_test noctua-disparity noctua-filter noctua-detect noctua-calibrate)
+add_dependencies(hostile_input_cli_test noctua-disparity noctua-filter noctua-detect noctua-calibrate noctua-evaluate)
 target_compile_definitions(hostile_input_cli_test PRIVATE NOCTUA_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")

@@ -261,6 +261,16 @@ TEST_F(hostile_cli_test, NonUtf8NamesAreRefusedUpFront) {
   expect_one_line_naming(r, {"caf\\xE9.png", "not valid UTF-8"});
 }
 
+// A run directory noctua-evaluate lists itself: a name that is not UTF-8 is refused
+// (the report is JSON) with one line, not an exception from the JSON library.
+TEST_F(hostile_cli_test, NonUtf8NamesInARunDirectoryAreRefused) {
+  write("run/disp/caf\xE9.exr.json", json{{"kind", "disparity"}, {"provenance", {{"tool", "noctua-disparity"}}}}.dump());
+  RunResult r = tool("noctua-evaluate", {"--run", dir / "run", "--report", dir / "report.html"});
+  EXPECT_EQ(r.exit_code, 2) << r.describe();
+  expect_one_line_naming(r, {"caf\\xE9.exr.json", "not valid UTF-8"});
+  EXPECT_FALSE(exists(dir / "report.html"));
+}
+
 TEST_F(hostile_cli_test, ImplausibleSidecarCameraNamesKeyAndValue) {
   inputs.add(dir / "in");
   const json cam = {{"width", kW}, {"height", kH}, {"fx", 1e300}, {"fy", 500}, {"cx", 48},

@@ -13,6 +13,7 @@
 #include "eval/gt_level.hpp"
 #include "io/disparity_codec.hpp"
 #include "io/image_io.hpp"
+#include "io/input_file.hpp"
 #include "io/json_file.hpp"
 #include "io/sidecar.hpp"
 #include "viz/colorize.hpp"
@@ -31,7 +32,11 @@ std::vector<std::pair<std::string, json>> sidecars(const fs::path& dir, const st
   if (!fs::is_directory(dir, ec)) return out;
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ".json") names.push_back(e.path().string());
+    if (e.is_regular_file() && e.path().extension() == ".json") {
+      // Names go into the report's JSON, which holds UTF-8 only (as every tool refuses).
+      io::check_utf8_name(e.path().string(), dir.string(), "input");
+      names.push_back(e.path().string());
+    }
   std::sort(names.begin(), names.end());
   for (const auto& n : names) {
     json j;
@@ -188,7 +193,10 @@ void gather_grid(eval::RunReport& r, const fs::path& run_dir) {
   std::error_code ec;
   if (fs::is_directory(grid, ec))
     for (const auto& e : fs::directory_iterator(grid))
-      if (e.is_directory()) dirs.push_back(e.path());
+      if (e.is_directory()) {
+        io::check_utf8_name(e.path().string(), grid.string(), "input");
+        dirs.push_back(e.path());
+      }
   std::sort(dirs.begin() + 1, dirs.end());
   bool any_map = false;
   for (const auto& dir : dirs) {
