@@ -41,6 +41,9 @@ trap 'exit 130' INT TERM  # so that the EXIT trap cleans up after a kill too
 symbolizer="$(command -v llvm-symbolizer-14 || command -v llvm-symbolizer || true)"
 export ASAN_SYMBOLIZER_PATH="$symbolizer" ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" OPENIMAGEIO_THREADS=1
+# The image budget below the 512 MB input limit: a header the budget accepts must
+# then decode within the fuzzer's memory cap (the tools' default budget is 1024 MB).
+export NOCTUA_IMAGE_LIMIT_MB=256
 extra=()
 [ "${NOCTUA_FUZZ_KEEP_GOING:-0}" = 1 ] && extra=(-fork=1 -ignore_crashes=1 -ignore_ooms=1 -ignore_timeouts=1)
 

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "fuzz_input.hpp"
+#include "image_warm_up.hpp"
 #include "io/disparity_codec.hpp"
 
 namespace {

@@ -1,5 +1,6 @@
 // OpenEXR decoding through lib/io/image_io (OpenImageIO): header probe and read.
 #include "fuzz_input.hpp"
+#include "image_warm_up.hpp"
 #include "io/image_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

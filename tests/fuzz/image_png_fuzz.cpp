@@ -1,6 +1,7 @@
 // PNG decoding through lib/io/image_io: the header probe, the OpenImageIO read
 // every tool uses, and the decoder-grey read (PNG structure check, then OpenCV).
 #include "fuzz_input.hpp"
+#include "image_warm_up.hpp"
 #include "io/image_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
